@@ -1,0 +1,31 @@
+# Talus: granular flows in fluids (DEM coupled to CFD), driven by LAMMPS/LIGGGHTS-style scripts.
+cmake_minimum_required(VERSION 3.20)
+project(talus VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TALUS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TALUS_FUZZ "Build the libFuzzer harness (needs clang)" OFF)
+
+# Dependencies: all from Debian's packages (tools/install-deps.sh); nothing is downloaded.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_threads REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(src)
+
+if(TALUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

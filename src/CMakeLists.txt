@@ -1,0 +1,12 @@
+# The engine is one library (talus_lib) that the program, the tests and the benchmarks link.
+file(GLOB_RECURSE TALUS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM TALUS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+
+add_library(talus_lib STATIC ${TALUS_SOURCES})
+target_include_directories(talus_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(talus_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PkgConfig::FFTW3
+                                       ${FFTW3_THREADS_LIBRARY} ${VTK_LIBRARIES})
+
+add_executable(talus app/main.cpp)
+target_link_libraries(talus PRIVATE talus_lib)
+set_target_properties(talus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
