@@ -4,6 +4,7 @@ list(REMOVE_ITEM TALUS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 
 add_library(talus_lib STATIC ${TALUS_SOURCES})
 target_include_directories(talus_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(talus_lib PRIVATE TALUS_DEFAULT_POTENTIALS="${PROJECT_SOURCE_DIR}/potentials")
 target_link_libraries(talus_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PkgConfig::FFTW3
                                        ${FFTW3_THREADS_LIBRARY} ${VTK_LIBRARIES})
 

@@ -7,13 +7,29 @@
 #include "core/error.h"
 #include "core/output.h"
 #include "core/strings.h"
+#include "contact/contact_commands.h"
+#include "fix/fix_commands.h"
+#include "output/thermo.h"
+#include "particles/create_particles.h"
+#include "particles/particle_commands.h"
+#include "region/region_commands.h"
+#include "run/run.h"
 #include "script/interpreter.h"
 
 namespace talus {
 
 const char* const kVersion = "0.1.0";
 
-void register_builtin_commands(Interpreter& interpreter) { register_script_commands(interpreter); }
+void register_builtin_commands(Interpreter& interpreter) {
+  register_script_commands(interpreter);
+  register_particle_commands(interpreter);
+  register_region_commands(interpreter);
+  register_create_particles(interpreter);
+  register_contact_commands(interpreter);
+  register_fix_commands(interpreter);
+  register_thermo_commands(interpreter);
+  register_run_commands(interpreter);
+}
 
 namespace {
 

@@ -1,15 +1,68 @@
-/// \brief The state a script builds up between `clear` commands. The interpreter owns one
-/// Simulation and replaces it on `clear`; subsystems (particles, contacts, fixes, fluid, outputs)
-/// hang off it as they are added, each owned through std::unique_ptr or by value.
+/// \brief The state a script builds up between `clear` commands: the box, the particles and
+/// their groups, regions, materials, the contact law, the neighbour list, the fixes, thermo
+/// settings, time step and clock. The interpreter owns one Simulation and replaces it on
+/// `clear`; every subsystem is owned here by value or through std::unique_ptr.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include "contact/materials.h"
+#include "contact/pair_granular.h"
+#include "core/domain.h"
+#include "fix/fix.h"
+#include "neighbor/neighbor_list.h"
+#include "particles/groups.h"
+#include "particles/particle_store.h"
+#include "region/region.h"
 
 namespace talus {
 
+/// `thermo`, `thermo_style custom` and `thermo_modify` settings.
+struct ThermoSettings {
+  long long every = 0;  ///< 0: only the first and last step of a run
+  std::vector<std::string> keywords{"step", "atoms", "ke"};
+  bool lost_ignore = false;
+  bool flush = false;
+  bool normalize = false;
+};
+
 /// Everything `clear` resets. Variables are not part of it: they survive `clear`, as in LAMMPS.
 struct Simulation {
+  Simulation();
+  ~Simulation();
+
   std::string units = "si";  ///< the only unit system: SI (m, kg, s)
+  bool atom_style_set = false;
+  Domain domain;
+  ParticleStore particles;
+  GroupTable groups;
+  std::map<std::string, std::shared_ptr<const Region>> regions;
+  MaterialTable materials;
+  std::unique_ptr<PairGranular> pair;
+  double characteristic_velocity = 0.0;  ///< LIGGGHTS property/global characteristicVelocity
+  NeighborSettings neighbor_settings;
+  NeighborList neighbors;
+  std::vector<std::unique_ptr<Fix>> fixes;
+  ThermoSettings thermo;
+
+  double dt = 1.0e-8;   ///< s (LAMMPS default for SI units)
+  long long step = 0;
+  double time = 0.0;    ///< s, advanced by dt each step (changing dt keeps the elapsed time)
+  /// True when f and torque hold the forces of the current state (after a run step). Any
+  /// command that may change the state clears it, so the next run recomputes them; a run that
+  /// continues the previous one does not, which keeps `run N; run M` identical to `run N+M`.
+  bool forces_current = false;
+  long long lost = 0;   ///< particles deleted after leaving the box (thermo_modify lost ignore)
+
+  /// The fix with this id, or nullptr.
+  [[nodiscard]] Fix* find_fix(const std::string& id) const;
+  /// The gravitational acceleration of the first fix gravity (zero when none).
+  [[nodiscard]] Vec3 gravity() const;
+  /// Throws ScriptError unless the box exists (`what` names the command that needs it).
+  void require_box(const std::string& what) const;
 };
 
 }  // namespace talus

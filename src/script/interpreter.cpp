@@ -38,8 +38,8 @@ Interpreter::Interpreter(Output& output)
 
 Interpreter::~Interpreter() = default;
 
-void Interpreter::add_command(const std::string& name, Command handler) {
-  if (!commands_.emplace(name, std::move(handler)).second)
+void Interpreter::add_command(const std::string& name, Command handler, Effect effect) {
+  if (!commands_.emplace(name, CommandEntry{std::move(handler), effect}).second)
     throw std::logic_error("duplicate command '" + name + "'");
 }
 
@@ -181,19 +181,23 @@ void Interpreter::dispatch(std::vector<std::string> words) {
   const auto it = commands_.find(name);
   if (it == commands_.end()) throw ScriptError(unknown_name_message("command", name, command_names()));
   Arguments arguments(name, std::vector<std::string>(words.begin() + 1, words.end()));
-  it->second(*this, arguments);
+  if (it->second.effect == Effect::ChangesState) simulation_->forces_current = false;
+  it->second.handler(*this, arguments);
 }
 
 bool Interpreter::evaluate_condition(const std::string& condition) {
   const std::string text = substitute_text(condition, false);
-  // String comparison "A == B" / "A != B" when either side is not a number (LAMMPS allows it).
-  const auto words = split_words(text);
-  if (words.size() == 3 && (words[1] == "==" || words[1] == "!=") &&
-      (!parse_double(words[0]) || !parse_double(words[2]))) {
-    const bool equal = words[0] == words[2];
-    return words[1] == "==" ? equal : !equal;
+  try {
+    return evaluator_.evaluate(text) != 0.0;
+  } catch (const ScriptError&) {
+    // Not a numeric expression: LAMMPS also allows comparing two words, "A == B" or "A != B".
+    const auto words = split_words(text);
+    if (words.size() == 3 && (words[1] == "==" || words[1] == "!=")) {
+      const bool equal = words[0] == words[2];
+      return words[1] == "==" ? equal : !equal;
+    }
+    throw;
   }
-  return evaluator_.evaluate(text) != 0.0;
 }
 
 void Interpreter::clear_simulation() {

@@ -35,8 +35,10 @@ class Interpreter {
   Interpreter(const Interpreter&) = delete;
   Interpreter& operator=(const Interpreter&) = delete;
 
+  /// Whether a command can change the simulation state (and so invalidate its forces).
+  enum class Effect { ChangesState, KeepsState };
   /// Registers a command; a duplicate name is a programming error (std::logic_error).
-  void add_command(const std::string& name, Command handler);
+  void add_command(const std::string& name, Command handler, Effect effect = Effect::ChangesState);
   [[nodiscard]] bool has_command(const std::string& name) const;
   [[nodiscard]] std::vector<std::string> command_names() const;
 
@@ -93,7 +95,11 @@ class Interpreter {
   Evaluator evaluator_;
   VariableStore variables_;
   std::unique_ptr<Simulation> simulation_;
-  std::map<std::string, Command, std::less<>> commands_;
+  struct CommandEntry {
+    Command handler;
+    Effect effect;
+  };
+  std::map<std::string, CommandEntry, std::less<>> commands_;
   std::vector<std::function<void(Interpreter&)>> clear_hooks_;
   std::vector<std::unique_ptr<Source>> sources_;
 

@@ -71,7 +71,6 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
     variable.style = Variable::Style::Index;
     variable.values = values;
   } else if (style == "loop") {
-    if (existing != nullptr) return;  // kept, like index
     std::vector<std::string> bounds = values;
     if (!bounds.empty() && bounds.back() == "pad") bounds.pop_back();
     const bool pad = bounds.size() != values.size();
@@ -87,6 +86,7 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
     if (variable.loop_last < variable.loop_first)
       throw ScriptError("loop variable '" + name + "' runs from " + std::to_string(variable.loop_first) +
                         " to " + std::to_string(variable.loop_last) + ": the end is before the start");
+    if (existing != nullptr) return;  // kept, like index (after checking the arguments)
     variable.style = Variable::Style::Loop;
     variable.loop_value = variable.loop_first;
     if (pad) variable.pad_width = static_cast<int>(std::to_string(variable.loop_last).size());
@@ -135,6 +135,13 @@ void VariableStore::define_string(const std::string& name, const std::string& va
 
 bool VariableStore::next(const std::vector<std::string>& names) {
   if (names.empty()) throw ScriptError("expected 'next VARIABLE...'");
+  for (const auto& name : names) {  // check all before advancing any
+    const Variable* variable = find(name);
+    if (variable == nullptr) undefined(name);
+    if (variable->style != Variable::Style::Index && variable->style != Variable::Style::Loop)
+      throw ScriptError("variable '" + name + "' is of style " + style_name(variable->style) +
+                        "; only index and loop variables can be advanced with next");
+  }
   bool exhausted = false;
   for (const auto& name : names) {
     auto it = variables_.find(name);

@@ -150,9 +150,9 @@ TEST(Interpreter, EchoCopiesCommandsToTheScreen) {
 
 TEST(Interpreter, ClearKeepsVariablesAndResetsTheSimulation) {
   ScriptRunner runner;
-  runner.interpreter().evaluator().add_keyword("step", [] { return 5.0; });
+  runner.interpreter().evaluator().add_keyword("my_keyword", [] { return 5.0; });
   EXPECT_EQ(runner.run("variable keep string yes\nclear\nprint ${keep}\n"), "yes\n");
-  EXPECT_THAT(runner.error_of("print $(step)\n"), HasSubstr("unknown name 'step'"));
+  EXPECT_THAT(runner.error_of("print $(my_keyword)\n"), HasSubstr("unknown name 'my_keyword'"));
 }
 
 TEST(Interpreter, QuitStopsWithItsStatus) {

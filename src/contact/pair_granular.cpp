@@ -1,0 +1,198 @@
+#include "contact/pair_granular.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+#include "core/simulation.h"
+
+namespace talus {
+
+PairCoefficients make_pair_coefficients(double youngs_i, double poisson_i, double youngs_j, double poisson_j,
+                                        double restitution, double friction, double rolling_friction,
+                                        double rolling_damping) {
+  PairCoefficients c;
+  c.y_star = 1.0 / ((1.0 - poisson_i * poisson_i) / youngs_i + (1.0 - poisson_j * poisson_j) / youngs_j);
+  c.g_star = 1.0 / (2.0 * (2.0 - poisson_i) * (1.0 + poisson_i) / youngs_i +
+                    2.0 * (2.0 - poisson_j) * (1.0 + poisson_j) / youngs_j);
+  const double log_e = std::log(restitution);
+  const double pi2 = std::numbers::pi * std::numbers::pi;
+  c.beta = log_e / std::sqrt(log_e * log_e + pi2);
+  // e = 1: no damping (beta = 0); the Hooke denominator is then infinite.
+  c.hooke_damping = restitution < 1.0 ? 1.0 + pi2 / (log_e * log_e) : HUGE_VAL;
+  c.friction = friction;
+  c.rolling_friction = std::isnan(rolling_friction) ? 0.0 : rolling_friction;
+  c.rolling_damping = std::isnan(rolling_damping) ? 0.0 : rolling_damping;
+  return c;
+}
+
+void PairGranular::setup(const MaterialTable& materials) {
+  const bool rolling = settings_.rolling != RollingModel::None;
+  materials.check_complete(rolling, settings_.rolling == RollingModel::ElasticPlastic);
+  if (settings_.normal == NormalModel::Hooke && !(settings_.characteristic_velocity > 0.0))
+    throw ScriptError("the Hooke model needs a characteristic velocity > 0 (pair_style hooke/history velocity V, or "
+                      "fix property/global characteristicVelocity scalar V)");
+  ntypes_ = materials.ntypes();
+  table_.assign(static_cast<std::size_t>(ntypes_ * ntypes_), PairCoefficients{});
+  for (int i = 1; i <= ntypes_; ++i)
+    for (int j = 1; j <= ntypes_; ++j)
+      table_[static_cast<std::size_t>((i - 1) * ntypes_ + (j - 1))] = make_pair_coefficients(
+          materials.youngs(i), materials.poisson(i), materials.youngs(j), materials.poisson(j),
+          materials.restitution(i, j), materials.friction(i, j), materials.rolling_friction(i, j),
+          materials.rolling_damping(i, j));
+}
+
+PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials, int type_i, int type_w) const {
+  return make_pair_coefficients(materials.youngs(type_i), materials.poisson(type_i), materials.youngs(type_w),
+                                materials.poisson(type_w), materials.restitution(type_i, type_w),
+                                materials.friction(type_i, type_w), materials.rolling_friction(type_i, type_w),
+                                materials.rolling_damping(type_i, type_w));
+}
+
+namespace {
+
+/// The pair loop for one contact law: force pass over pairs, then a per-particle sum over each
+/// particle's incidence list in a fixed order (identical results for any thread count).
+template <NormalModel Normal, RollingModel Rolling>
+void compute_pairs(Simulation& sim, const PairGranular& pair) {
+  ParticleStore& P = sim.particles;
+  NeighborList& list = sim.neighbors;
+  const Domain& domain = sim.domain;
+  const double dt = sim.dt;
+  const double v_char = pair.settings().characteristic_velocity;
+  const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
+
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t p = 0; p < pairs; ++p) {
+    const std::uint32_t i = list.first[p], j = list.second[p];
+    const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
+    const double r2 = norm2(del);
+    const double radsum = P.radius[i] + P.radius[j];
+    if (r2 >= radsum * radsum) {
+      list.touching[p] = 0;
+      list.shear[p] = Vec3{};
+      list.roll[p] = Vec3{};
+      continue;
+    }
+    list.touching[p] = 1;
+    const double r = std::sqrt(r2);
+    ContactState s;
+    s.n = (1.0 / r) * del;
+    s.delta = radsum - r;
+    s.r_eff = P.radius[i] * P.radius[j] / radsum;
+    s.m_eff = P.frozen[i] ? P.mass[j] : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
+    if constexpr (Rolling == RollingModel::ElasticPlastic) {
+      // I_r: effective rolling inertia, 1/I_r = sum over the two spheres of 1/(I + m r^2).
+      const double ai = P.frozen[i] ? 0.0 : 1.0 / (1.4 * P.mass[i] * P.radius[i] * P.radius[i]);
+      const double aj = P.frozen[j] ? 0.0 : 1.0 / (1.4 * P.mass[j] * P.radius[j] * P.radius[j]);
+      s.rolling_inertia = 1.0 / (ai + aj);
+    } else {
+      s.rolling_inertia = 0.0;
+    }
+    s.v_rel = P.v[i] - P.v[j];
+    s.w_sum = P.radius[i] * P.omega[i] + P.radius[j] * P.omega[j];
+    s.w_rel = P.omega[i] - P.omega[j];
+    const ContactResult result = evaluate_contact<Normal, Rolling>(
+        s, pair.coefficients(P.type[i], P.type[j]), v_char, dt, list.shear[p], list.roll[p]);
+    list.pair_force[p] = result.force;
+    list.pair_lever[p] = result.lever;
+    list.pair_rolling[p] = result.rolling_torque;
+  }
+
+  const auto n = static_cast<std::ptrdiff_t>(P.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    Vec3 force, torque;
+    const double radius = P.radius[k];
+    for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
+      const std::uint32_t entry = list.incidence[e];
+      const std::uint32_t p = entry >> 1;
+      if (!list.touching[p]) continue;
+      if (entry & 1u) {
+        force -= list.pair_force[p];
+        torque += radius * list.pair_lever[p];
+        if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
+      } else {
+        force += list.pair_force[p];
+        torque += radius * list.pair_lever[p];
+        if constexpr (Rolling != RollingModel::None) torque += list.pair_rolling[p];
+      }
+    }
+    P.f[k] += force;
+    P.torque[k] += torque;
+  }
+}
+
+template <NormalModel Normal>
+void dispatch_rolling(Simulation& sim, const PairGranular& pair) {
+  switch (pair.settings().rolling) {
+    case RollingModel::None: compute_pairs<Normal, RollingModel::None>(sim, pair); break;
+    case RollingModel::ConstantTorque: compute_pairs<Normal, RollingModel::ConstantTorque>(sim, pair); break;
+    case RollingModel::ElasticPlastic: compute_pairs<Normal, RollingModel::ElasticPlastic>(sim, pair); break;
+  }
+}
+
+RollingModel parse_rolling(const std::string& word) {
+  if (word == "cdt") return RollingModel::ConstantTorque;
+  if (word == "epsd" || word == "epsd2") return RollingModel::ElasticPlastic;
+  if (word == "off") return RollingModel::None;
+  throw ScriptError("rolling friction model must be cdt, epsd or off, got '" + word + "'");
+}
+
+/// LIGGGHTS form: gran model hertz|hooke tangential history [rolling_friction cdt|epsd|off]
+/// [cohesion off] [surface default].
+std::unique_ptr<PairGranular> make_gran(Arguments& args) {
+  ContactSettings settings;
+  bool have_model = false;
+  while (!args.done()) {
+    const std::string keyword =
+        args.keyword("pair_style gran keyword", {"model", "tangential", "rolling_friction", "cohesion", "surface"});
+    if (keyword == "model") {
+      const std::string model = args.keyword("model", {"hertz", "hooke"});
+      settings.normal = model == "hertz" ? NormalModel::Hertz : NormalModel::Hooke;
+      have_model = true;
+    } else if (keyword == "tangential") {
+      args.keyword("tangential model (only history is offered)", {"history"});
+    } else if (keyword == "rolling_friction") {
+      settings.rolling = parse_rolling(args.word("rolling_friction model"));
+    } else if (keyword == "cohesion") {
+      args.keyword("cohesion model (only off is offered)", {"off"});
+    } else {
+      args.keyword("surface model (only default is offered)", {"default"});
+    }
+  }
+  if (!have_model) throw ScriptError("pair_style gran needs 'model hertz' or 'model hooke'");
+  return std::make_unique<PairGranular>("gran", settings);
+}
+
+/// Native form: hertz/history|hooke/history [rolling cdt|epsd] [velocity V].
+std::unique_ptr<PairGranular> make_native(Arguments& args, NormalModel normal, const char* name) {
+  ContactSettings settings;
+  settings.normal = normal;
+  while (!args.done()) {
+    const std::string keyword = args.keyword(std::string(name) + " keyword", {"rolling", "velocity"});
+    if (keyword == "rolling") {
+      settings.rolling = parse_rolling(args.word("rolling model"));
+    } else {
+      settings.characteristic_velocity = args.positive("characteristic velocity");
+    }
+  }
+  return std::make_unique<PairGranular>(name, settings);
+}
+
+}  // namespace
+
+void PairGranular::compute(Simulation& sim) const {
+  if (settings_.normal == NormalModel::Hertz) dispatch_rolling<NormalModel::Hertz>(sim, *this);
+  else dispatch_rolling<NormalModel::Hooke>(sim, *this);
+}
+
+PairRegistry make_pair_registry() {
+  PairRegistry registry("pair style");
+  registry.add("gran", make_gran);
+  registry.add("hertz/history", [](Arguments& args) { return make_native(args, NormalModel::Hertz, "hertz/history"); });
+  registry.add("hooke/history", [](Arguments& args) { return make_native(args, NormalModel::Hooke, "hooke/history"); });
+  return registry;
+}
+
+}  // namespace talus

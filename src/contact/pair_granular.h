@@ -1,0 +1,57 @@
+/// \brief The granular pair style: particle-particle contacts with one contact law for the
+/// whole run (Hertz or Hooke, tangential history, optional rolling resistance). The law is a
+/// template parameter of the pair loop, chosen once per force evaluation by a switch.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contact/contact_law.h"
+#include "contact/materials.h"
+#include "core/registry.h"
+#include "script/arguments.h"
+
+namespace talus {
+
+struct Simulation;
+
+/// `pair_style gran model hertz tangential history [rolling_friction cdt|epsd]` (LIGGGHTS) or
+/// `pair_style hertz/history|hooke/history [rolling cdt|epsd] [velocity V]` (native).
+class PairGranular {
+ public:
+  PairGranular(std::string style, ContactSettings settings) : style_(std::move(style)), settings_(settings) {}
+
+  [[nodiscard]] const std::string& style() const { return style_; }
+  [[nodiscard]] const ContactSettings& settings() const { return settings_; }
+  void set_characteristic_velocity(double v) { settings_.characteristic_velocity = v; }
+
+  /// Checks the materials and precomputes the per type-pair constants (before a run).
+  void setup(const MaterialTable& materials);
+  [[nodiscard]] const PairCoefficients& coefficients(int type_i, int type_j) const {
+    return table_[static_cast<std::size_t>((type_i - 1) * ntypes_ + (type_j - 1))];
+  }
+  /// The constants for a particle of type_i against a wall of type_w (same law).
+  [[nodiscard]] PairCoefficients wall_coefficients(const MaterialTable& materials, int type_i, int type_w) const;
+
+  /// Adds all particle-particle contact forces and torques to sim.particles.f / torque.
+  void compute(Simulation& sim) const;
+
+ private:
+  std::string style_;
+  ContactSettings settings_;
+  int ntypes_ = 0;
+  std::vector<PairCoefficients> table_;
+};
+
+/// Builds the pair style named by the first word of `pair_style`'s arguments.
+using PairRegistry = Registry<PairGranular, Arguments&>;
+PairRegistry make_pair_registry();
+
+/// The constants of a type pair from Y, nu, e, mu, mu_r, eta_r of the two types (equations in
+/// contact_law.h).
+PairCoefficients make_pair_coefficients(double youngs_i, double poisson_i, double youngs_j, double poisson_j,
+                                        double restitution, double friction, double rolling_friction,
+                                        double rolling_damping);
+
+}  // namespace talus

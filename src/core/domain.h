@@ -1,0 +1,48 @@
+/// \brief The simulation box: bounds, periodic flags (`boundary`), number of material types
+/// (`create_box`). Distances across periodic directions use the minimum image.
+#pragma once
+
+#include <array>
+
+#include "core/vec3.h"
+
+namespace talus {
+
+/// An axis-aligned box; `p` directions wrap, `f` directions are fixed (leaving is an error).
+struct Domain {
+  bool created = false;
+  int ntypes = 0;
+  Vec3 lo, hi;
+  std::array<bool, 3> periodic{false, false, false};
+
+  [[nodiscard]] double length(int d) const { return hi[d] - lo[d]; }
+  [[nodiscard]] double volume() const { return length(0) * length(1) * length(2); }
+  [[nodiscard]] bool inside(const Vec3& p) const {
+    for (int d = 0; d < 3; ++d)
+      if (p[d] < lo[d] || p[d] >= hi[d]) return false;
+    return true;
+  }
+
+  /// The minimum-image displacement for `delta` = b - a.
+  [[nodiscard]] Vec3 minimum_image(Vec3 delta) const {
+    for (int d = 0; d < 3; ++d) {
+      if (!periodic[d]) continue;
+      const double l = hi[d] - lo[d];
+      if (delta[d] > 0.5 * l) delta[d] -= l;
+      else if (delta[d] < -0.5 * l) delta[d] += l;
+    }
+    return delta;
+  }
+
+  /// Wraps a position back into the box along periodic directions.
+  void wrap(Vec3& p) const {
+    for (int d = 0; d < 3; ++d) {
+      if (!periodic[d]) continue;
+      const double l = hi[d] - lo[d];
+      while (p[d] >= hi[d]) p[d] -= l;
+      while (p[d] < lo[d]) p[d] += l;
+    }
+  }
+};
+
+}  // namespace talus

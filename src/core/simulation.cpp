@@ -1,0 +1,26 @@
+#include "core/simulation.h"
+
+#include "core/error.h"
+
+namespace talus {
+
+Simulation::Simulation() = default;
+Simulation::~Simulation() = default;
+
+Fix* Simulation::find_fix(const std::string& id) const {
+  for (const auto& fix : fixes)
+    if (fix->id() == id) return fix.get();
+  return nullptr;
+}
+
+Vec3 Simulation::gravity() const {
+  for (const auto& fix : fixes)
+    if (const auto g = fix->gravity()) return *g;
+  return Vec3{};
+}
+
+void Simulation::require_box(const std::string& what) const {
+  if (!domain.created) throw ScriptError(what + " needs the box: use create_box or read_data first");
+}
+
+}  // namespace talus

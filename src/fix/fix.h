@@ -1,0 +1,65 @@
+/// \brief Fixes: operations applied to a group of particles during a run (integrators, body
+/// forces, walls, constraints). A run calls each fix's hooks once per step, in the order the
+/// fixes were defined, as LAMMPS does; a virtual call per fix and step, never per particle pair.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/registry.h"
+#include "core/vec3.h"
+#include "script/arguments.h"
+
+namespace talus {
+
+struct Simulation;
+
+/// Base of every fix style.
+class Fix {
+ public:
+  Fix(std::string id, std::string group, unsigned group_bit)
+      : id_(std::move(id)), group_(std::move(group)), group_bit_(group_bit) {}
+  virtual ~Fix() = default;
+
+  [[nodiscard]] const std::string& id() const { return id_; }
+  [[nodiscard]] const std::string& group() const { return group_; }
+  [[nodiscard]] unsigned group_bit() const { return group_bit_; }
+  [[nodiscard]] virtual const char* style() const = 0;
+
+  /// Before the first step of every run (particles, materials and pair style are known).
+  virtual void setup(Simulation&) {}
+  /// First half of velocity Verlet: half kick and drift.
+  virtual void initial_integrate(Simulation&) {}
+  /// After the pair forces: body forces, walls, constraints.
+  virtual void post_force(Simulation&) {}
+  /// Second half kick.
+  virtual void final_integrate(Simulation&) {}
+  /// When the fix is removed (`unfix`).
+  virtual void on_remove(Simulation&) {}
+  /// Value for `f_ID` in expressions and thermo (nullopt: the fix has none).
+  [[nodiscard]] virtual std::optional<double> scalar(const Simulation&) const { return std::nullopt; }
+  /// The acceleration a gravity fix applies (nullopt for every other fix).
+  [[nodiscard]] virtual std::optional<Vec3> gravity() const { return std::nullopt; }
+  /// True for time integrators (a run warns when no fix moves the particles).
+  [[nodiscard]] virtual bool integrates() const { return false; }
+
+ private:
+  std::string id_;
+  std::string group_;
+  unsigned group_bit_;
+};
+
+/// What a fix constructor gets: its id and group, the arguments after the style, the simulation.
+struct FixContext {
+  std::string id;
+  std::string group;
+  unsigned group_bit;
+  Arguments& args;
+  Simulation& sim;
+};
+
+using FixRegistry = Registry<Fix, FixContext&>;
+FixRegistry make_fix_registry();
+
+}  // namespace talus

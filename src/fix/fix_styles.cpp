@@ -1,0 +1,230 @@
+/// \brief The basic fix styles: nve/sphere, gravity, freeze, viscous, and the LIGGGHTS material
+/// definition property/global. Walls are in fix_wall_gran.cpp.
+#include <cmath>
+
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+#include "fix/fix.h"
+#include "fix/fix_wall_gran.h"
+
+namespace talus {
+namespace {
+
+/// `fix ID group nve/sphere`: velocity Verlet for translation and rotation of spheres,
+///   v(t+dt/2) = v(t) + dt/2 F/m,  x(t+dt) = x(t) + dt v(t+dt/2),  w(t+dt/2) = w(t) + dt/2 T/I,
+/// then after the forces at t+dt, v(t+dt) = v(t+dt/2) + dt/2 F/m (and likewise w).
+class FixNveSphere : public Fix {
+ public:
+  explicit FixNveSphere(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
+    while (!c.args.done()) {
+      const std::string keyword = c.args.keyword("nve/sphere keyword", {"update", "disc"});
+      if (keyword == "update") c.args.keyword("update", {"dipole"});
+    }
+  }
+  const char* style() const override { return "nve/sphere"; }
+  bool integrates() const override { return true; }
+
+  void initial_integrate(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    const double half = 0.5 * sim.dt;
+    const double dt = sim.dt;
+    const unsigned bit = group_bit();
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
+      p.x[i] += dt * p.v[i];
+      p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+
+  void final_integrate(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    const double half = 0.5 * sim.dt;
+    const unsigned bit = group_bit();
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
+      p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+};
+
+/// `fix ID group gravity MAGNITUDE vector X Y Z`: F += m g, with g = MAGNITUDE * (X,Y,Z)/|(X,Y,Z)|.
+class FixGravity : public Fix {
+ public:
+  explicit FixGravity(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
+    magnitude_ = c.args.number("gravity magnitude");
+    const std::string style = c.args.keyword("gravity direction style", {"vector"});
+    (void)style;
+    Vec3 direction;
+    direction.x = c.args.number("gravity vector x");
+    direction.y = c.args.number("gravity vector y");
+    direction.z = c.args.number("gravity vector z");
+    c.args.finish();
+    const double length = norm(direction);
+    if (length == 0.0) throw ScriptError("gravity direction vector must not be zero");
+    acceleration_ = (magnitude_ / length) * direction;
+  }
+  const char* style() const override { return "gravity"; }
+  std::optional<Vec3> gravity() const override { return acceleration_; }
+
+  void post_force(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    const unsigned bit = group_bit();
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      if (p.mask[i] & bit) p.f[i] += p.mass[i] * acceleration_;
+  }
+  std::optional<double> scalar(const Simulation&) const override { return norm(acceleration_); }
+
+ private:
+  double magnitude_;
+  Vec3 acceleration_;
+};
+
+/// `fix ID group freeze`: the group never moves (velocity, spin, force and torque zero) and
+/// counts as infinitely heavy in contacts (m* = mass of the other particle).
+/// f_ID is the magnitude of the total force the group felt before it was zeroed.
+class FixFreeze : public Fix {
+ public:
+  explicit FixFreeze(FixContext& c) : Fix(c.id, c.group, c.group_bit) { c.args.finish(); }
+  const char* style() const override { return "freeze"; }
+
+  void setup(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!(p.mask[i] & group_bit())) continue;
+      p.frozen[i] = 1;
+      p.v[i] = Vec3{};
+      p.omega[i] = Vec3{};
+    }
+  }
+  void post_force(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    Vec3 total;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!(p.mask[i] & group_bit())) continue;
+      total += p.f[i];
+      p.f[i] = Vec3{};
+      p.torque[i] = Vec3{};
+    }
+    force_ = total;
+  }
+  void on_remove(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.mask[i] & group_bit()) p.frozen[i] = 0;
+  }
+  std::optional<double> scalar(const Simulation&) const override { return norm(force_); }
+
+ private:
+  Vec3 force_;
+};
+
+/// `fix ID group viscous GAMMA`: a drag F = -GAMMA v (N s/m), as in LAMMPS.
+class FixViscous : public Fix {
+ public:
+  explicit FixViscous(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
+    gamma_ = c.args.number("viscous damping coefficient gamma");
+    if (gamma_ < 0.0) throw ScriptError("viscous damping coefficient must be >= 0, got " + format_default(gamma_));
+    c.args.finish();
+  }
+  const char* style() const override { return "viscous"; }
+  void post_force(Simulation& sim) override {
+    ParticleStore& p = sim.particles;
+    const unsigned bit = group_bit();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.mask[i] & bit) p.f[i] -= gamma_ * p.v[i];
+  }
+
+ private:
+  double gamma_;
+};
+
+/// LIGGGHTS material definitions: `fix ID all property/global NAME peratomtype V1 .. VN`,
+/// `... NAME peratomtypepair N V11 V12 .. VNN`, `... characteristicVelocity scalar V`.
+/// They write into the simulation's MaterialTable when defined.
+class FixPropertyGlobal : public Fix {
+ public:
+  explicit FixPropertyGlobal(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
+    Simulation& sim = c.sim;
+    name_ = c.args.word("property/global property name");
+    const std::string kind = c.args.keyword("property/global style", {"peratomtype", "peratomtypepair", "scalar"});
+    const int n = sim.materials.ntypes();
+    if (n == 0) throw ScriptError("property/global needs the box first (create_box or read_data)");
+    if (kind == "scalar") {
+      const double value = c.args.number(name_);
+      c.args.finish();
+      if (name_ != "characteristicVelocity")
+        throw ScriptError("property/global scalar '" + name_ + "' is not used by Talus (known: characteristicVelocity)");
+      if (!(value > 0.0)) throw ScriptError("characteristicVelocity must be > 0");
+      sim.characteristic_velocity = value;
+      return;
+    }
+    if (kind == "peratomtype") {
+      std::vector<double> values;
+      for (int t = 1; t <= n; ++t) values.push_back(c.args.number(name_ + " of type " + std::to_string(t)));
+      c.args.finish();
+      for (int t = 1; t <= n; ++t) {
+        if (name_ == "youngsModulus") sim.materials.set_youngs(t, values[t - 1]);
+        else if (name_ == "poissonsRatio") sim.materials.set_poisson(t, values[t - 1]);
+        else throw ScriptError("property/global peratomtype '" + name_ +
+                               "' is not known (known: youngsModulus, poissonsRatio)");
+      }
+      return;
+    }
+    const long long count = c.args.integer(name_ + " matrix size");
+    if (count != n)
+      throw ScriptError(name_ + " matrix size " + std::to_string(count) + " does not match the " + std::to_string(n) +
+                        " atom types of the box");
+    std::vector<double> values;
+    for (int k = 0; k < n * n; ++k) values.push_back(c.args.number(name_ + " entry " + std::to_string(k + 1)));
+    c.args.finish();
+    for (int i = 1; i <= n; ++i) {
+      for (int j = 1; j <= n; ++j) {
+        const double v = values[(i - 1) * n + (j - 1)];
+        if (v != values[(j - 1) * n + (i - 1)])
+          throw ScriptError(name_ + " matrix must be symmetric (entries " + std::to_string(i) + "," +
+                            std::to_string(j) + " and " + std::to_string(j) + "," + std::to_string(i) + " differ)");
+        if (name_ == "coefficientRestitution") sim.materials.set_restitution(i, j, v);
+        else if (name_ == "coefficientFriction") sim.materials.set_friction(i, j, v);
+        else if (name_ == "coefficientRollingFriction") sim.materials.set_rolling_friction(i, j, v);
+        else if (name_ == "coefficientRollingViscousDamping") sim.materials.set_rolling_damping(i, j, v);
+        else
+          throw ScriptError("property/global peratomtypepair '" + name_ +
+                            "' is not known (known: coefficientRestitution, coefficientFriction, "
+                            "coefficientRollingFriction, coefficientRollingViscousDamping)");
+      }
+    }
+  }
+  const char* style() const override { return "property/global"; }
+
+ private:
+  std::string name_;
+};
+
+template <class T>
+std::unique_ptr<Fix> make(FixContext& context) {
+  return std::make_unique<T>(context);
+}
+
+}  // namespace
+
+FixRegistry make_fix_registry() {
+  FixRegistry registry("fix style");
+  registry.add("nve/sphere", make<FixNveSphere>);
+  registry.add("gravity", make<FixGravity>);
+  registry.add("freeze", make<FixFreeze>);
+  registry.add("viscous", make<FixViscous>);
+  registry.add("property/global", make<FixPropertyGlobal>);
+  registry.add("wall/gran", make_wall_gran);
+  return registry;
+}
+
+}  // namespace talus

@@ -1,0 +1,160 @@
+#include "fix/fix_wall_gran.h"
+
+#include <cmath>
+#include <vector>
+
+#include "contact/contact_law.h"
+#include "contact/pair_granular.h"
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+
+namespace talus {
+namespace {
+
+/// LIGGGHTS: `wall/gran model hertz tangential history [rolling_friction M] primitive type T
+/// xplane|yplane|zplane POS`; native: `wall/gran xplane|yplane|zplane POS [type T]`.
+class FixWallGran : public Fix {
+ public:
+  explicit FixWallGran(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
+    bool have_plane = false;
+    while (!c.args.done()) {
+      const std::string keyword = c.args.keyword(
+          "wall/gran keyword", {"model", "tangential", "rolling_friction", "cohesion", "surface", "primitive", "type",
+                                "xplane", "yplane", "zplane"});
+      if (keyword == "model") {
+        const std::string model = c.args.keyword("wall model", {"hertz", "hooke"});
+        model_ = model == "hertz" ? NormalModel::Hertz : NormalModel::Hooke;
+        have_model_ = true;
+      } else if (keyword == "tangential") {
+        c.args.keyword("wall tangential model (only history is offered)", {"history"});
+      } else if (keyword == "rolling_friction") {
+        const std::string rolling = c.args.keyword("wall rolling_friction model", {"cdt", "epsd", "epsd2", "off"});
+        rolling_ = rolling == "cdt" ? RollingModel::ConstantTorque
+                   : rolling == "off" ? RollingModel::None
+                                      : RollingModel::ElasticPlastic;
+        have_rolling_ = true;
+      } else if (keyword == "cohesion") {
+        c.args.keyword("wall cohesion model (only off is offered)", {"off"});
+      } else if (keyword == "surface") {
+        c.args.keyword("wall surface model (only default is offered)", {"default"});
+      } else if (keyword == "primitive") {
+        c.args.keyword("primitive keyword", {"type"});
+        wall_type_ = static_cast<int>(c.args.integer_at_least("wall material type", 1));
+      } else if (keyword == "type") {
+        wall_type_ = static_cast<int>(c.args.integer_at_least("wall material type", 1));
+      } else {
+        if (have_plane) throw ScriptError("wall/gran takes one plane per fix");
+        axis_ = keyword[0] - 'x';
+        position_ = c.args.number(keyword + " position");
+        have_plane = true;
+      }
+    }
+    if (!have_plane) throw ScriptError("wall/gran needs a plane: xplane, yplane or zplane POSITION");
+    if (wall_type_ > c.sim.domain.ntypes)
+      throw ScriptError("wall material type " + std::to_string(wall_type_) + " is out of range 1.." +
+                        std::to_string(c.sim.domain.ntypes));
+  }
+  const char* style() const override { return "wall/gran"; }
+
+  void setup(Simulation& sim) override {
+    if (!sim.pair) throw ScriptError("fix wall/gran needs a pair_style (its contact law) before the run");
+    const ContactSettings& pair = sim.pair->settings();
+    if (have_model_ && model_ != pair.normal)
+      throw ScriptError("fix " + id() + ": wall model differs from the pair style's; Talus uses one contact law per run");
+    if (have_rolling_ && rolling_ != pair.rolling)
+      throw ScriptError("fix " + id() + ": wall rolling_friction differs from the pair style's");
+    settings_ = pair;
+    const int ntypes = sim.materials.ntypes();
+    coefficients_.clear();
+    for (int t = 1; t <= ntypes; ++t) coefficients_.push_back(sim.pair->wall_coefficients(sim.materials, t, wall_type_));
+    // Carry each particle's wall history over by id (particles may have been added or removed).
+    const ParticleStore& p = sim.particles;
+    std::vector<Vec3> shear(p.size()), roll(p.size());
+    for (std::size_t k = 0; k < owner_.size(); ++k) {
+      const long long i = p.local_index(owner_[k]);
+      if (i >= 0) {
+        shear[i] = shear_[k];
+        roll[i] = roll_[k];
+      }
+    }
+    shear_ = std::move(shear);
+    roll_ = std::move(roll);
+    owner_ = p.id;
+  }
+
+  void post_force(Simulation& sim) override {
+    switch (settings_.normal) {
+      case NormalModel::Hertz: dispatch<NormalModel::Hertz>(sim); break;
+      case NormalModel::Hooke: dispatch<NormalModel::Hooke>(sim); break;
+    }
+  }
+
+  /// f_ID: total normal force the wall exerts on the particles (N).
+  std::optional<double> scalar(const Simulation&) const override { return normal_force_; }
+
+ private:
+  template <NormalModel Normal>
+  void dispatch(Simulation& sim) {
+    switch (settings_.rolling) {
+      case RollingModel::None: apply<Normal, RollingModel::None>(sim); break;
+      case RollingModel::ConstantTorque: apply<Normal, RollingModel::ConstantTorque>(sim); break;
+      case RollingModel::ElasticPlastic: apply<Normal, RollingModel::ElasticPlastic>(sim); break;
+    }
+  }
+
+  template <NormalModel Normal, RollingModel Rolling>
+  void apply(Simulation& sim) {
+    ParticleStore& p = sim.particles;
+    const double dt = sim.dt;
+    const unsigned bit = group_bit();
+    double total = 0.0;
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+// Serial: cheap (one test per particle), and the total is then the same for any thread count.
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+      const double gap = p.x[i][axis_] - position_;
+      const double distance = std::fabs(gap);
+      if (distance >= p.radius[i]) {
+        shear_[i] = Vec3{};
+        roll_[i] = Vec3{};
+        continue;
+      }
+      ContactState s;
+      s.n = Vec3{};
+      s.n[axis_] = gap >= 0.0 ? 1.0 : -1.0;
+      s.delta = p.radius[i] - distance;
+      s.r_eff = p.radius[i];
+      s.m_eff = p.mass[i];
+      s.rolling_inertia = 1.4 * p.mass[i] * p.radius[i] * p.radius[i];
+      s.v_rel = p.v[i];
+      s.w_sum = p.radius[i] * p.omega[i];
+      s.w_rel = p.omega[i];
+      const ContactResult result = evaluate_contact<Normal, Rolling>(
+          s, coefficients_[p.type[i] - 1], settings_.characteristic_velocity, dt, shear_[i], roll_[i]);
+      p.f[i] += result.force;
+      p.torque[i] += p.radius[i] * result.lever;
+      if constexpr (Rolling != RollingModel::None) p.torque[i] += result.rolling_torque;
+      total += dot(result.force, s.n);
+    }
+    normal_force_ = total;
+  }
+
+  int axis_ = 0;
+  double position_ = 0.0;
+  int wall_type_ = 1;
+  bool have_model_ = false, have_rolling_ = false;
+  NormalModel model_ = NormalModel::Hertz;
+  RollingModel rolling_ = RollingModel::None;
+  ContactSettings settings_;
+  std::vector<PairCoefficients> coefficients_;
+  std::vector<Vec3> shear_, roll_;
+  std::vector<ParticleStore::Id> owner_;
+  double normal_force_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<Fix> make_wall_gran(FixContext& context) { return std::make_unique<FixWallGran>(context); }
+
+}  // namespace talus

@@ -1,0 +1,192 @@
+#include "neighbor/neighbor_list.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace talus {
+namespace {
+
+/// Key of an unordered pair of global ids.
+std::uint64_t pair_key(ParticleStore::Id a, ParticleStore::Id b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (lo << 32) ^ hi;
+}
+
+/// History saved across a rebuild, oriented from the particle with the smaller id.
+struct SavedHistory {
+  Vec3 shear, roll;
+};
+
+}  // namespace
+
+std::size_t NeighborList::touching_count() const {
+  return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
+}
+
+bool NeighborList::moved_too_far(const ParticleStore& particles, const Domain& domain) const {
+  if (x_at_build_.size() != particles.size()) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    if (norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) > limit2) return true;
+  }
+  return false;
+}
+
+void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin) {
+  const std::size_t n = particles.size();
+  if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");
+
+  // 1. Save the history of touching pairs by global ids.
+  std::unordered_map<std::uint64_t, SavedHistory> saved;
+  saved.reserve(touching_count() * 2 + 1);
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    if (!touching[p]) continue;
+    const std::uint32_t i = first[p], j = second[p];
+    if (i >= n || j >= n) continue;
+    const bool flip = particles.id[i] > particles.id[j];
+    const double sign = flip ? -1.0 : 1.0;
+    saved[pair_key(particles.id[i], particles.id[j])] = {sign * shear[p], sign * roll[p]};
+  }
+
+  // 2. Bin the particles on a grid of cells no narrower than the largest contact distance.
+  double r_max = 0.0;
+  for (double r : particles.radius) r_max = std::max(r_max, r);
+  const double cutoff = 2.0 * r_max + skin;
+  std::array<int, 3> bins{};
+  std::array<double, 3> bin_size{};
+  for (int d = 0; d < 3; ++d) {
+    const double length = domain.length(d);
+    if (domain.periodic[d] && n > 0 && length < 2.0 * cutoff)
+      throw ScriptError("the periodic box length in " + std::string(1, char('x' + d)) + " (" +
+                        format_default(length) + " m) must be at least twice the largest contact distance "
+                        "2 d_max + skin = " + format_default(cutoff) + " m");
+    bins[d] = std::max(1, static_cast<int>(std::min(1.0e6, std::floor(length / std::max(cutoff, 1e-300)))));
+    bin_size[d] = length / bins[d];
+  }
+  // Guard the total bin count for very sparse systems.
+  while (static_cast<double>(bins[0]) * bins[1] * bins[2] > 8.0 * static_cast<double>(n) + 1000.0) {
+    const int widest = static_cast<int>(std::max_element(bins.begin(), bins.end()) - bins.begin());
+    bins[widest] = std::max(1, bins[widest] / 2);
+    bin_size[widest] = domain.length(widest) / bins[widest];
+  }
+  auto bin_coordinate = [&](const Vec3& x, int d) {
+    const int b = static_cast<int>(std::floor((x[d] - domain.lo[d]) / bin_size[d]));
+    return std::clamp(b, 0, bins[d] - 1);
+  };
+  const std::size_t bin_count = static_cast<std::size_t>(bins[0]) * bins[1] * bins[2];
+  std::vector<std::uint32_t> bin_start(bin_count + 1, 0), bin_particles(n);
+  std::vector<std::uint32_t> particle_bin(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = particles.x[i];
+    const std::size_t b =
+        (static_cast<std::size_t>(bin_coordinate(x, 2)) * bins[1] + bin_coordinate(x, 1)) * bins[0] +
+        bin_coordinate(x, 0);
+    particle_bin[i] = static_cast<std::uint32_t>(b);
+    ++bin_start[b + 1];
+  }
+  for (std::size_t b = 0; b < bin_count; ++b) bin_start[b + 1] += bin_start[b];
+  {
+    std::vector<std::uint32_t> fill(bin_start.begin(), bin_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) bin_particles[fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  // Stencil offsets per dimension, without repeats when a periodic direction has < 3 bins.
+  std::array<std::vector<int>, 3> offsets;
+  for (int d = 0; d < 3; ++d) {
+    if (bins[d] == 1) offsets[d] = {0};
+    else if (bins[d] == 2 && domain.periodic[d]) offsets[d] = {0, 1};
+    else offsets[d] = {-1, 0, 1};
+  }
+
+  // 3. Pairs (i < j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
+  first.clear();
+  second.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& xi = particles.x[i];
+    const int b0[3] = {bin_coordinate(xi, 0), bin_coordinate(xi, 1), bin_coordinate(xi, 2)};
+    for (int oz : offsets[2]) {
+      int bz = b0[2] + oz;
+      if (domain.periodic[2]) bz = (bz + bins[2]) % bins[2];
+      else if (bz < 0 || bz >= bins[2]) continue;
+      for (int oy : offsets[1]) {
+        int by = b0[1] + oy;
+        if (domain.periodic[1]) by = (by + bins[1]) % bins[1];
+        else if (by < 0 || by >= bins[1]) continue;
+        for (int ox : offsets[0]) {
+          int bx = b0[0] + ox;
+          if (domain.periodic[0]) bx = (bx + bins[0]) % bins[0];
+          else if (bx < 0 || bx >= bins[0]) continue;
+          const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
+          for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
+            const std::uint32_t j = bin_particles[k];
+            if (j <= i) continue;
+            if (particles.frozen[i] && particles.frozen[j]) continue;
+            const double reach = particles.radius[i] + particles.radius[j] + skin;
+            if (norm2(domain.minimum_image(xi - particles.x[j])) < reach * reach) {
+              first.push_back(static_cast<std::uint32_t>(i));
+              second.push_back(j);
+            }
+          }
+        }
+      }
+    }
+  }
+  // Within one i, order pairs by j so the list does not depend on the binning.
+  {
+    std::size_t start = 0;
+    while (start < first.size()) {
+      std::size_t end = start;
+      while (end < first.size() && first[end] == first[start]) ++end;
+      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start), second.begin() + static_cast<std::ptrdiff_t>(end));
+      start = end;
+    }
+  }
+
+  // 4. Restore history by global ids.
+  const std::size_t pairs = first.size();
+  touching.assign(pairs, 0);
+  shear.assign(pairs, Vec3{});
+  roll.assign(pairs, Vec3{});
+  pair_force.assign(pairs, Vec3{});
+  pair_lever.assign(pairs, Vec3{});
+  pair_rolling.assign(pairs, Vec3{});
+  if (!saved.empty()) {
+    for (std::size_t p = 0; p < pairs; ++p) {
+      const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
+      const auto it = saved.find(pair_key(idi, idj));
+      if (it == saved.end()) continue;
+      const double sign = idi > idj ? -1.0 : 1.0;
+      shear[p] = sign * it->second.shear;
+      roll[p] = sign * it->second.roll;
+      touching[p] = 1;
+    }
+  }
+
+  // 5. Incidence lists: every pair a particle belongs to, in pair order.
+  incidence_offset.assign(n + 1, 0);
+  for (std::size_t p = 0; p < pairs; ++p) {
+    ++incidence_offset[first[p] + 1];
+    ++incidence_offset[second[p] + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) incidence_offset[k + 1] += incidence_offset[k];
+  incidence.resize(2 * pairs);
+  {
+    std::vector<std::uint32_t> fill(incidence_offset.begin(), incidence_offset.end() - 1);
+    for (std::size_t p = 0; p < pairs; ++p) {
+      incidence[fill[first[p]]++] = static_cast<std::uint32_t>(2 * p);
+      incidence[fill[second[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+    }
+  }
+
+  x_at_build_ = particles.x;
+  skin_ = skin;
+  ++builds_;
+}
+
+}  // namespace talus

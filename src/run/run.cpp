@@ -1,0 +1,249 @@
+#include "run/run.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+#include "output/thermo.h"
+#include "script/interpreter.h"
+
+namespace talus {
+namespace {
+
+/// Rayleigh time of a sphere of radius r: t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766),
+/// G = Y / (2 (1 + nu)) (Li, Xu & Thornton, Powder Technol. 160 (2005) 219).
+double rayleigh_time(double radius, double density, double youngs, double poisson) {
+  const double shear = youngs / (2.0 * (1.0 + poisson));
+  return std::numbers::pi * radius * std::sqrt(density / shear) / (0.1631 * poisson + 0.8766);
+}
+
+/// Hertz contact duration t_c = 2.868 (m*^2 / (R* Y*^2 v))^(1/5) (Johnson, Contact Mechanics).
+double hertz_time(double m_eff, double r_eff, double y_star, double speed) {
+  return 2.868 * std::pow(m_eff * m_eff / (r_eff * y_star * y_star * speed), 0.2);
+}
+
+/// Prints the Rayleigh and Hertz time steps of the smallest particle and warns when dt is
+/// larger than 20 % of the Rayleigh time.
+void report_time_steps(Interpreter& in) {
+  Simulation& sim = in.simulation();
+  const ParticleStore& p = sim.particles;
+  if (p.size() == 0 || !sim.pair) return;
+  std::size_t smallest = 0;
+  double max_speed = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.radius[i] < p.radius[smallest]) smallest = i;
+    max_speed = std::max(max_speed, norm(p.v[i]));
+  }
+  const int type = p.type[smallest];
+  const double youngs = sim.materials.youngs(type), poisson = sim.materials.poisson(type);
+  const double t_rayleigh = rayleigh_time(p.radius[smallest], p.density[smallest], youngs, poisson);
+  const double speed = std::max(max_speed, 0.1);
+  const double y_star = sim.pair->coefficients(type, type).y_star;
+  const double t_hertz = hertz_time(0.5 * p.mass[smallest], 0.5 * p.radius[smallest], y_star, speed);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "Time steps: dt = %g s, Rayleigh time %g s (dt = %.1f %%), Hertz time %g s at %g m/s (dt = %.1f %%)\n",
+                sim.dt, t_rayleigh, 100.0 * sim.dt / t_rayleigh, t_hertz, speed, 100.0 * sim.dt / t_hertz);
+  in.output().print(line);
+  if (sim.dt > 0.2 * t_rayleigh)
+    in.output().warning("time step " + format_default(sim.dt) + " s exceeds 20 % of the Rayleigh time " +
+                        format_default(t_rayleigh) + " s of the smallest particle");
+}
+
+/// Zeroes forces and evaluates pair and fix forces at the current state.
+void compute_forces(Simulation& sim) {
+  ParticleStore& p = sim.particles;
+  std::fill(p.f.begin(), p.f.end(), Vec3{});
+  std::fill(p.torque.begin(), p.torque.end(), Vec3{});
+  if (sim.pair) sim.pair->compute(sim);
+  for (auto& fix : sim.fixes) fix->post_force(sim);
+}
+
+/// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);
+/// always reports non-finite positions. Returns true when particles were deleted.
+bool check_particles(Simulation& sim) {
+  ParticleStore& p = sim.particles;
+  std::vector<bool> lost;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.x[i];
+    if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !std::isfinite(p.v[i].x) ||
+        !std::isfinite(p.v[i].y) || !std::isfinite(p.v[i].z))
+      throw ScriptError("particle " + std::to_string(p.id[i]) + " has a non-finite position or velocity at step " +
+                        std::to_string(sim.step) + " (is the time step too large?)");
+    for (int d = 0; d < 3; ++d) {
+      if (sim.domain.periodic[d] || (x[d] >= sim.domain.lo[d] && x[d] <= sim.domain.hi[d])) continue;
+      if (!sim.thermo.lost_ignore)
+        throw ScriptError("particle " + std::to_string(p.id[i]) + " left the box through the " +
+                          std::string(1, char('x' + d)) + " boundary (" + std::string(1, char('x' + d)) + " = " +
+                          format_default(x[d]) + " m) at step " + std::to_string(sim.step) +
+                          "; thermo_modify lost ignore deletes lost particles instead");
+      if (lost.empty()) lost.assign(p.size(), false);
+      lost[i] = true;
+    }
+  }
+  if (lost.empty()) return false;
+  const auto count = std::count(lost.begin(), lost.end(), true);
+  sim.lost += count;
+  p.remove_if(lost);
+  return true;
+}
+
+/// The live progress line on a terminal and a line every 10 % in the log.
+class Progress {
+ public:
+  Progress(Interpreter& in, long long total) : in_(in), total_(total), start_(wall_seconds()), last_(start_) {
+    terminal_ = ::isatty(STDOUT_FILENO) != 0;
+  }
+  void update(long long done) {
+    const double now = wall_seconds();
+    const bool log_line = total_ >= 10 && done * 10 / total_ > logged_tenths_;
+    if (!log_line && !(terminal_ && now - last_ > 0.5)) return;
+    const double elapsed = now - start_;
+    const double rate = elapsed > 0 ? done / elapsed : 0.0;
+    const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
+    const Simulation& sim = in_.simulation();
+    char line[256];
+    std::snprintf(line, sizeof line, "progress: step %lld (%lld/%lld, %3.0f%%), t = %.6g s, %.3g particle-steps/s, ETA %d:%02d",
+                  sim.step, done, total_, 100.0 * done / total_, sim.time, rate * sim.particles.size(),
+                  static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+    if (log_line) {
+      logged_tenths_ = done * 10 / total_;
+      in_.output().print_log(std::string(line) + "\n");
+    }
+    if (terminal_) {
+      std::fprintf(stdout, "\r%s   ", line);
+      std::fflush(stdout);
+      shown_ = true;
+    }
+    last_ = now;
+  }
+  void finish() {
+    if (shown_) std::fprintf(stdout, "\r%*s\r", 110, "");
+  }
+
+ private:
+  Interpreter& in_;
+  long long total_;
+  double start_, last_;
+  long long logged_tenths_ = 0;
+  bool terminal_ = false, shown_ = false;
+};
+
+void setup_run(Interpreter& in) {
+  Simulation& sim = in.simulation();
+  sim.require_box("run");
+  if (sim.pair) {
+    if (sim.pair->settings().normal == NormalModel::Hooke && sim.pair->settings().characteristic_velocity == 0.0)
+      sim.pair->set_characteristic_velocity(sim.characteristic_velocity);
+    sim.pair->setup(sim.materials);
+  }
+  check_particles(sim);
+  for (auto& fix : sim.fixes) fix->setup(sim);
+  bool integrated = false;
+  for (auto& fix : sim.fixes) integrated = integrated || fix->integrates();
+  if (!integrated && sim.particles.size() > 0) in.output().warning("no fix integrates the particles (fix nve/sphere)");
+  for (auto& x : sim.particles.x) sim.domain.wrap(x);
+  sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin);
+  report_time_steps(in);
+}
+
+}  // namespace
+
+void run_steps(Interpreter& in, long long steps) {
+  setup_run(in);
+  Simulation& sim = in.simulation();
+  if (!sim.forces_current) compute_forces(sim);
+  RunClock clock;
+  clock.run_start = wall_seconds();
+  clock.last_output = clock.run_start;
+  clock.run_start_step = sim.step;
+  clock.last_output_step = sim.step;
+  print_thermo_header(in);
+  print_thermo_line(in, clock);
+  Progress progress(in, steps);
+  const NeighborSettings& neighbor = sim.neighbor_settings;
+  long long last_build = sim.step;
+  const double run_start = clock.run_start;
+  const long long first_step = sim.step;
+  for (long long k = 1; k <= steps; ++k) {
+    for (auto& fix : sim.fixes) fix->initial_integrate(sim);
+    ++sim.step;
+    sim.time += sim.dt;
+    if (sim.step - last_build >= neighbor.delay && sim.step % neighbor.every == 0) {
+      const bool removed = check_particles(sim);
+      if (removed) {
+        for (auto& fix : sim.fixes) fix->setup(sim);
+      }
+      if (removed || !neighbor.check || sim.neighbors.moved_too_far(sim.particles, sim.domain)) {
+        for (auto& x : sim.particles.x) sim.domain.wrap(x);
+        sim.neighbors.build(sim.particles, sim.domain, neighbor.skin);
+        last_build = sim.step;
+      }
+    }
+    compute_forces(sim);
+    for (auto& fix : sim.fixes) fix->final_integrate(sim);
+    if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in, clock);
+    progress.update(k);
+  }
+  progress.finish();
+  sim.forces_current = true;
+  const double seconds = wall_seconds() - run_start;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "Loop time of %g on 1 procs for %lld steps with %zu atoms (%.4g particle-steps/s, %lld neighbour "
+                "builds)\n",
+                seconds, sim.step - first_step, sim.particles.size(),
+                seconds > 0 ? static_cast<double>(sim.particles.size()) * static_cast<double>(sim.step - first_step) / seconds : 0.0,
+                sim.neighbors.builds());
+  in.output().print(line);
+  if (sim.lost > 0) in.output().print("Lost particles so far: " + std::to_string(sim.lost) + "\n");
+}
+
+void register_run_commands(Interpreter& interpreter) {
+  interpreter.add_command("timestep", [](Interpreter& in, Arguments& args) {
+    in.simulation().dt = args.positive("time step");
+    args.finish();
+  });
+  interpreter.add_command("run", [](Interpreter& in, Arguments& args) {
+    long long steps = args.integer_at_least("number of steps", 0);
+    bool upto = false;
+    long long every = 0;
+    std::vector<std::string> commands;
+    while (!args.done()) {
+      const std::string keyword = args.keyword("run keyword", {"upto", "every"});
+      if (keyword == "upto") {
+        upto = true;
+      } else {
+        every = args.integer_at_least("run every M", 1);
+        commands = args.rest();
+      }
+    }
+    Simulation& sim = in.simulation();
+    if (upto) {
+      if (steps < sim.step)
+        throw ScriptError("run upto " + std::to_string(steps) + " is before the current step " + std::to_string(sim.step));
+      steps -= sim.step;
+    }
+    if (every == 0) {
+      run_steps(in, steps);
+      return;
+    }
+    for (long long done = 0; done < steps;) {
+      const long long chunk = std::min(every, steps - done);
+      run_steps(in, chunk);
+      done += chunk;
+      for (const auto& command : commands) {
+        if (command == "NULL") continue;
+        in.execute(command);
+      }
+    }
+  });
+}
+
+}  // namespace talus
