@@ -187,6 +187,35 @@ void PairGranular::compute(Simulation& sim) const {
   else dispatch_rolling<NormalModel::Hooke>(sim, *this);
 }
 
+double PairGranular::elastic_energy(const Simulation& sim) const {
+  const ParticleStore& P = sim.particles;
+  const NeighborList& list = sim.neighbors;
+  double energy = 0.0;
+  for (std::size_t p = 0; p < list.pair_count(); ++p) {
+    const std::uint32_t i = list.first[p], j = list.second[p];
+    const double radsum = P.radius[i] + P.radius[j];
+    const double r = norm(sim.domain.minimum_image(P.x[i] - P.x[j]));
+    if (r >= radsum) continue;
+    const double delta = radsum - r;
+    const double r_eff = P.radius[i] * P.radius[j] / radsum;
+    const PairCoefficients& c = coefficients(P.type[i], P.type[j]);
+    double kt;
+    if (settings_.normal == NormalModel::Hertz) {
+      energy += 8.0 / 15.0 * c.y_star * std::sqrt(r_eff) * std::pow(delta, 2.5);
+      kt = 8.0 * c.g_star * std::sqrt(r_eff * delta);
+    } else {
+      const double m_eff = P.frozen[i] ? P.mass[j] : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
+      const double v2 = settings_.characteristic_velocity * settings_.characteristic_velocity;
+      const double root_r = std::sqrt(r_eff);
+      const double kn = 16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
+      energy += 0.5 * kn * delta * delta;
+      kt = kn;
+    }
+    energy += 0.5 * kt * norm2(list.shear[p]);
+  }
+  return energy;
+}
+
 PairRegistry make_pair_registry() {
   PairRegistry registry("pair style");
   registry.add("gran", make_gran);

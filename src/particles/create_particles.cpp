@@ -197,15 +197,19 @@ void create_particles(Interpreter& in, Arguments& args) {
     else attempts = args.integer_at_least("attempts per particle", 1);
   }
   if (mode == "single") {
-    // One particle at a given point: checked against the box and the existing particles.
+    // One particle at a given point (as LAMMPS create_atoms single): an overlap is allowed,
+    // with a warning, so that a contact can be set up on purpose.
     if (dist.kind != DiameterDistribution::Kind::Constant) throw ScriptError("single needs a constant diameter");
     const double r = 0.5 * dist.a;
     ParticleStore& particles = sim.particles;
     if (!sim.domain.inside(single_position)) throw ScriptError("single: the point lies outside the box");
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double reach = r + particles.radius[i];
-      if (norm2(sim.domain.minimum_image(single_position - particles.x[i])) < reach * reach)
-        throw ScriptError("single: the new particle would overlap particle " + std::to_string(particles.id[i]));
+      if (norm2(sim.domain.minimum_image(single_position - particles.x[i])) < reach * reach) {
+        in.output().warning("create_particles single: the new particle overlaps particle " +
+                            std::to_string(particles.id[i]));
+        break;
+      }
     }
     particles.add(particles.max_id() + 1, type, dist.a, density, single_position);
     return;
