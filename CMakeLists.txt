@@ -22,6 +22,8 @@ find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_threads REQUIRED)
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# errno from sqrt and friends is never read: let the compiler use the bare instructions.
+add_compile_options(-fno-math-errno)
 
 add_subdirectory(src)
 

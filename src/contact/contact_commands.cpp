@@ -21,6 +21,7 @@ std::pair<int, int> type_range(const std::string& text, int ntypes) {
     return static_cast<int>(*number);
   };
   if (text == "*") return {1, ntypes};
+  if (text.empty()) throw ScriptError("a type must not be empty");
   if (const auto colon = text.find(':'); colon != std::string::npos) return {value(text.substr(0, colon)), value(text.substr(colon + 1))};
   if (text.size() > 1 && text.back() == '*') return {value(text.substr(0, text.size() - 1)), ntypes};
   if (text.size() > 1 && text.front() == '*') return {1, value(text.substr(1))};
@@ -28,11 +29,18 @@ std::pair<int, int> type_range(const std::string& text, int ntypes) {
   return {single, single};
 }
 
+/// type_range with the check that the range is not empty.
+std::pair<int, int> checked_type_range(const std::string& text, int ntypes) {
+  const auto range = type_range(text, ntypes);
+  if (range.second < range.first) throw ScriptError("type range '" + text + "' is empty (end before start)");
+  return range;
+}
+
 /// `material TYPES youngs Y poisson NU`
 void material(Interpreter& in, Arguments& args) {
   Simulation& sim = in.simulation();
   sim.require_box("material");
-  const auto [first, last] = type_range(args.word("particle type(s)"), sim.domain.ntypes);
+  const auto [first, last] = checked_type_range(args.word("particle type(s)"), sim.domain.ntypes);
   if (args.done()) throw ScriptError("material needs youngs Y and/or poisson NU");
   while (!args.done()) {
     const std::string keyword = args.keyword("material keyword", {"youngs", "poisson"});
@@ -46,8 +54,8 @@ void material(Interpreter& in, Arguments& args) {
 
 /// Reads `restitution E friction MU rolling_friction MUR rolling_damping ETA` for types I J.
 void pair_values(Simulation& sim, const std::string& types_i, const std::string& types_j, Arguments& args) {
-  const auto [i0, i1] = type_range(types_i, sim.domain.ntypes);
-  const auto [j0, j1] = type_range(types_j, sim.domain.ntypes);
+  const auto [i0, i1] = checked_type_range(types_i, sim.domain.ntypes);
+  const auto [j0, j1] = checked_type_range(types_j, sim.domain.ntypes);
   if (args.done()) throw ScriptError("expected restitution, friction, rolling_friction or rolling_damping values");
   while (!args.done()) {
     const std::string keyword =
@@ -86,8 +94,8 @@ void pair_coeff(Interpreter& in, Arguments& args) {
   if (!sim.pair) throw ScriptError("pair_coeff needs a pair_style first");
   const std::string i = args.word("first type(s) I");
   const std::string j = args.word("second type(s) J");
-  type_range(i, sim.domain.ntypes);
-  type_range(j, sim.domain.ntypes);
+  checked_type_range(i, sim.domain.ntypes);
+  checked_type_range(j, sim.domain.ntypes);
   if (args.done()) return;
   const std::string next = args.peek();
   if (next != "restitution" && next != "friction" && next != "rolling_friction" && next != "rolling_damping") {

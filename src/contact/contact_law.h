@@ -37,6 +37,8 @@ enum class RollingModel { None, ConstantTorque, ElasticPlastic };
 struct PairCoefficients {
   double y_star = 0.0;       ///< effective Young's modulus Y*
   double g_star = 0.0;       ///< effective shear modulus G*
+  double damping_n = 0.0;    ///< -2 sqrt(5/6) beta sqrt(2 Y*): gamma_n = damping_n sqrt(sqrt(R* delta) m*)
+  double damping_t = 0.0;    ///< -2 sqrt(5/6) beta sqrt(8 G*): gamma_t = damping_t sqrt(sqrt(R* delta) m*)
   double beta = 0.0;         ///< ln e / sqrt(ln^2 e + pi^2) (negative)
   double hooke_damping = 0;  ///< 1 + (pi / ln e)^2 (Hooke damping denominator)
   double friction = 0.0;     ///< mu
@@ -77,14 +79,13 @@ inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficie
                                       double dt, Vec3& shear, Vec3& roll) {
   double kn, kt, gamma_n, gamma_t;
   if constexpr (Normal == NormalModel::Hertz) {
+    // S_n = 2 Y* root and S_t = 8 G* root share sqrt(root m*), so one square root serves both.
     const double root = std::sqrt(s.r_eff * s.delta);
-    const double sn = 2.0 * c.y_star * root;
-    const double st = 8.0 * c.g_star * root;
     kn = 4.0 / 3.0 * c.y_star * root;
-    kt = st;
-    constexpr double kDampingFactor = -1.8257418583505538;  // -2 sqrt(5/6)
-    gamma_n = kDampingFactor * c.beta * std::sqrt(sn * s.m_eff);
-    gamma_t = kDampingFactor * c.beta * std::sqrt(st * s.m_eff);
+    kt = 8.0 * c.g_star * root;
+    const double root_mass = std::sqrt(root * s.m_eff);
+    gamma_n = c.damping_n * root_mass;
+    gamma_t = c.damping_t * root_mass;
   } else {
     const double root_r = std::sqrt(s.r_eff);
     const double v2 = characteristic_velocity * characteristic_velocity;
@@ -103,13 +104,13 @@ inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficie
   shear += dt * vt;
   shear -= dot(shear, s.n) * s.n;
   Vec3 ft = -kt * shear;
-  const double ft_spring = norm(ft);
+  const double ft_spring2 = norm2(ft);
   const double ft_limit = c.friction * std::fabs(fn);
-  if (ft_spring > ft_limit) {
-    if (ft_spring > 0.0) {
-      ft *= ft_limit / ft_spring;
-      shear = (-1.0 / kt) * ft;
-    }
+  if (ft_spring2 > ft_limit * ft_limit) {
+    // Sliding: the spring force is scaled down to the Coulomb limit and the history with it.
+    const double scale = ft_limit / std::sqrt(ft_spring2);
+    ft *= scale;
+    shear *= scale;
   } else {
     ft -= gamma_t * vt;
   }

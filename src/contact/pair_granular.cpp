@@ -18,6 +18,9 @@ PairCoefficients make_pair_coefficients(double youngs_i, double poisson_i, doubl
   const double log_e = std::log(restitution);
   const double pi2 = std::numbers::pi * std::numbers::pi;
   c.beta = log_e / std::sqrt(log_e * log_e + pi2);
+  constexpr double kDampingFactor = -1.8257418583505538;  // -2 sqrt(5/6)
+  c.damping_n = kDampingFactor * c.beta * std::sqrt(2.0 * c.y_star);
+  c.damping_t = kDampingFactor * c.beta * std::sqrt(8.0 * c.g_star);
   // e = 1: no damping (beta = 0); the Hooke denominator is then infinite.
   c.hooke_damping = restitution < 1.0 ? 1.0 + pi2 / (log_e * log_e) : HUGE_VAL;
   c.friction = friction;
@@ -51,8 +54,10 @@ PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials,
 
 namespace {
 
-/// The pair loop for one contact law: force pass over pairs, then a per-particle sum over each
-/// particle's incidence list in a fixed order (identical results for any thread count).
+/// The pair loop for one contact law. Pass 1 runs over rows (the pairs of each first
+/// particle i, owned by one thread), sums the forces on i in pair order and keeps each pair's
+/// force for its second particle; pass 2 sums those for every particle in pair order. The
+/// result does not depend on the number of threads.
 template <NormalModel Normal, RollingModel Rolling>
 void compute_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
@@ -60,63 +65,72 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   const Domain& domain = sim.domain;
   const double dt = sim.dt;
   const double v_char = pair.settings().characteristic_velocity;
-  const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
+  const auto n = static_cast<std::ptrdiff_t>(P.size());
 
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t p = 0; p < pairs; ++p) {
-    const std::uint32_t i = list.first[p], j = list.second[p];
-    const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
-    const double r2 = norm2(del);
-    const double radsum = P.radius[i] + P.radius[j];
-    if (r2 >= radsum * radsum) {
-      list.touching[p] = 0;
-      list.shear[p] = Vec3{};
-      list.roll[p] = Vec3{};
-      continue;
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Vec3 force_i, torque_i;
+    const Vec3 xi = P.x[i];
+    const double ri = P.radius[i];
+    const double inv_i = P.frozen[i] ? 0.0 : P.inv_mass[i];
+    const int type_i = P.type[i];
+    for (std::uint32_t p = list.row_offset[i]; p < list.row_offset[i + 1]; ++p) {
+      const std::uint32_t j = list.second[p];
+      const Vec3 del = domain.minimum_image(xi - P.x[j]);
+      const double r2 = norm2(del);
+      const double radsum = ri + P.radius[j];
+      if (r2 >= radsum * radsum) {
+        if (list.touching[p]) {  // the contact just opened: its history ends
+          list.touching[p] = 0;
+          list.shear[p] = Vec3{};
+          if constexpr (Rolling == RollingModel::ElasticPlastic) list.roll[p] = Vec3{};
+        }
+        continue;
+      }
+      list.touching[p] = 1;
+      const double r = std::sqrt(r2);
+      ContactState s;
+      s.n = (1.0 / r) * del;
+      s.delta = radsum - r;
+      s.r_eff = ri * P.radius[j] / radsum;
+      // 1/m* = 1/m_i + 1/m_j, a frozen particle counting as infinitely heavy (1/m = 0).
+      const double inv_j = P.frozen[j] ? 0.0 : P.inv_mass[j];
+      s.m_eff = 1.0 / (inv_i + inv_j);
+      if constexpr (Rolling == RollingModel::ElasticPlastic) {
+        // I_r: effective rolling inertia, 1/I_r = sum over the two spheres of 1/(I + m r^2)
+        // with I + m r^2 = 1.4 m r^2 for a solid sphere.
+        const double ai = P.frozen[i] ? 0.0 : 1.0 / (1.4 * P.mass[i] * ri * ri);
+        const double aj = P.frozen[j] ? 0.0 : 1.0 / (1.4 * P.mass[j] * P.radius[j] * P.radius[j]);
+        s.rolling_inertia = 1.0 / (ai + aj);
+      } else {
+        s.rolling_inertia = 0.0;
+      }
+      s.v_rel = P.v[i] - P.v[j];
+      s.w_sum = ri * P.omega[i] + P.radius[j] * P.omega[j];
+      s.w_rel = P.omega[i] - P.omega[j];
+      const ContactResult result = evaluate_contact<Normal, Rolling>(
+          s, pair.coefficients(type_i, P.type[j]), v_char, dt, list.shear[p], list.roll[p]);
+      force_i += result.force;
+      torque_i += ri * result.lever;
+      if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
+      list.pair_force[p] = result.force;
+      list.pair_lever[p] = result.lever;
+      if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = result.rolling_torque;
     }
-    list.touching[p] = 1;
-    const double r = std::sqrt(r2);
-    ContactState s;
-    s.n = (1.0 / r) * del;
-    s.delta = radsum - r;
-    s.r_eff = P.radius[i] * P.radius[j] / radsum;
-    s.m_eff = P.frozen[i] ? P.mass[j] : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
-    if constexpr (Rolling == RollingModel::ElasticPlastic) {
-      // I_r: effective rolling inertia, 1/I_r = sum over the two spheres of 1/(I + m r^2).
-      const double ai = P.frozen[i] ? 0.0 : 1.0 / (1.4 * P.mass[i] * P.radius[i] * P.radius[i]);
-      const double aj = P.frozen[j] ? 0.0 : 1.0 / (1.4 * P.mass[j] * P.radius[j] * P.radius[j]);
-      s.rolling_inertia = 1.0 / (ai + aj);
-    } else {
-      s.rolling_inertia = 0.0;
-    }
-    s.v_rel = P.v[i] - P.v[j];
-    s.w_sum = P.radius[i] * P.omega[i] + P.radius[j] * P.omega[j];
-    s.w_rel = P.omega[i] - P.omega[j];
-    const ContactResult result = evaluate_contact<Normal, Rolling>(
-        s, pair.coefficients(P.type[i], P.type[j]), v_char, dt, list.shear[p], list.roll[p]);
-    list.pair_force[p] = result.force;
-    list.pair_lever[p] = result.lever;
-    list.pair_rolling[p] = result.rolling_torque;
+    P.f[i] += force_i;
+    P.torque[i] += torque_i;
   }
 
-  const auto n = static_cast<std::ptrdiff_t>(P.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     Vec3 force, torque;
     const double radius = P.radius[k];
     for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-      const std::uint32_t entry = list.incidence[e];
-      const std::uint32_t p = entry >> 1;
+      const std::uint32_t p = list.incidence[e];
       if (!list.touching[p]) continue;
-      if (entry & 1u) {
-        force -= list.pair_force[p];
-        torque += radius * list.pair_lever[p];
-        if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
-      } else {
-        force += list.pair_force[p];
-        torque += radius * list.pair_lever[p];
-        if constexpr (Rolling != RollingModel::None) torque += list.pair_rolling[p];
-      }
+      force -= list.pair_force[p];
+      torque += radius * list.pair_lever[p];
+      if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
     }
     P.f[k] += force;
     P.torque[k] += torque;
@@ -134,9 +148,9 @@ void dispatch_rolling(Simulation& sim, const PairGranular& pair) {
 
 RollingModel parse_rolling(const std::string& word) {
   if (word == "cdt") return RollingModel::ConstantTorque;
-  if (word == "epsd" || word == "epsd2") return RollingModel::ElasticPlastic;
+  if (word == "epsd") return RollingModel::ElasticPlastic;
   if (word == "off") return RollingModel::None;
-  throw ScriptError("rolling friction model must be cdt, epsd or off, got '" + word + "'");
+  throw ScriptError("rolling friction model must be cdt, epsd or off (epsd2 and epsd3 are not offered), got '" + word + "'");
 }
 
 /// LIGGGHTS form: gran model hertz|hooke tangential history [rolling_friction cdt|epsd|off]

@@ -25,12 +25,16 @@ struct Domain {
 
   /// The minimum-image displacement for `delta` = b - a.
   [[nodiscard]] Vec3 minimum_image(Vec3 delta) const {
-    for (int d = 0; d < 3; ++d) {
-      if (!periodic[d]) continue;
-      const double l = hi[d] - lo[d];
-      if (delta[d] > 0.5 * l) delta[d] -= l;
-      else if (delta[d] < -0.5 * l) delta[d] += l;
-    }
+    if (periodic[0]) delta.x = fold(delta.x, hi.x - lo.x);
+    if (periodic[1]) delta.y = fold(delta.y, hi.y - lo.y);
+    if (periodic[2]) delta.z = fold(delta.z, hi.z - lo.z);
+    return delta;
+  }
+
+  /// One component of the minimum image: brings delta into [-l/2, l/2].
+  static double fold(double delta, double l) {
+    if (delta > 0.5 * l) return delta - l;
+    if (delta < -0.5 * l) return delta + l;
     return delta;
   }
 

@@ -17,10 +17,8 @@ namespace {
 class FixNveSphere : public Fix {
  public:
   explicit FixNveSphere(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
-    while (!c.args.done()) {
-      const std::string keyword = c.args.keyword("nve/sphere keyword", {"update", "disc"});
-      if (keyword == "update") c.args.keyword("update", {"dipole"});
-    }
+    if (!c.args.done())
+      throw ScriptError("nve/sphere takes no options here (update dipole and disc are not supported)");
   }
   const char* style() const override { return "nve/sphere"; }
   bool integrates() const override { return true; }
@@ -116,11 +114,7 @@ class FixFreeze : public Fix {
     }
     force_ = total;
   }
-  void on_remove(Simulation& sim) override {
-    ParticleStore& p = sim.particles;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.mask[i] & group_bit()) p.frozen[i] = 0;
-  }
+  // Unfix needs nothing: each run clears the frozen flags and the freeze fixes set them again.
   std::optional<double> scalar(const Simulation&) const override { return norm(force_); }
 
  private:

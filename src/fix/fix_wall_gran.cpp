@@ -29,7 +29,7 @@ class FixWallGran : public Fix {
       } else if (keyword == "tangential") {
         c.args.keyword("wall tangential model (only history is offered)", {"history"});
       } else if (keyword == "rolling_friction") {
-        const std::string rolling = c.args.keyword("wall rolling_friction model", {"cdt", "epsd", "epsd2", "off"});
+        const std::string rolling = c.args.keyword("wall rolling_friction model", {"cdt", "epsd", "off"});
         rolling_ = rolling == "cdt" ? RollingModel::ConstantTorque
                    : rolling == "off" ? RollingModel::None
                                       : RollingModel::ElasticPlastic;
@@ -81,6 +81,7 @@ class FixWallGran : public Fix {
     shear_ = std::move(shear);
     roll_ = std::move(roll);
     owner_ = p.id;
+    candidates_build_ = -1;  // particles may have changed: refresh the candidate list
   }
 
   void post_force(Simulation& sim) override {
@@ -90,8 +91,12 @@ class FixWallGran : public Fix {
     }
   }
 
-  /// f_ID: total normal force the wall exerts on the particles (N).
-  std::optional<double> scalar(const Simulation&) const override { return normal_force_; }
+  /// f_ID: total normal force the wall exerts on the particles (N), summed in a fixed order.
+  std::optional<double> scalar(const Simulation&) const override {
+    double total = 0.0;
+    for (double f : normal_force_) total += f;
+    return total;
+  }
 
  private:
   template <NormalModel Normal>
@@ -103,18 +108,39 @@ class FixWallGran : public Fix {
     }
   }
 
+  /// Particles of the group within r + skin of the plane, refreshed with the neighbour list
+  /// (between rebuilds no particle moves more than skin/2).
+  void update_candidates(const Simulation& sim) {
+    if (sim.neighbors.builds() == candidates_build_ && candidates_size_ == sim.particles.size()) return;
+    const ParticleStore& p = sim.particles;
+    const double skin = sim.neighbor_settings.skin;
+    candidates_.clear();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!(p.mask[i] & group_bit()) || p.frozen[i]) continue;
+      if (std::fabs(p.x[i][axis_] - position_) < p.radius[i] + skin) {
+        candidates_.push_back(static_cast<std::uint32_t>(i));
+      } else {
+        shear_[i] = Vec3{};
+        roll_[i] = Vec3{};
+      }
+    }
+    normal_force_.assign(candidates_.size(), 0.0);
+    candidates_build_ = sim.neighbors.builds();
+    candidates_size_ = p.size();
+  }
+
   template <NormalModel Normal, RollingModel Rolling>
   void apply(Simulation& sim) {
+    update_candidates(sim);
     ParticleStore& p = sim.particles;
     const double dt = sim.dt;
-    const unsigned bit = group_bit();
-    double total = 0.0;
-    const auto n = static_cast<std::ptrdiff_t>(p.size());
-// Serial: cheap (one test per particle), and the total is then the same for any thread count.
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+    const auto count = static_cast<std::ptrdiff_t>(candidates_.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < count; ++k) {
+      const std::uint32_t i = candidates_[k];
       const double gap = p.x[i][axis_] - position_;
       const double distance = std::fabs(gap);
+      normal_force_[k] = 0.0;
       if (distance >= p.radius[i]) {
         shear_[i] = Vec3{};
         roll_[i] = Vec3{};
@@ -135,9 +161,8 @@ class FixWallGran : public Fix {
       p.f[i] += result.force;
       p.torque[i] += p.radius[i] * result.lever;
       if constexpr (Rolling != RollingModel::None) p.torque[i] += result.rolling_torque;
-      total += dot(result.force, s.n);
+      normal_force_[k] = dot(result.force, s.n);
     }
-    normal_force_ = total;
   }
 
   int axis_ = 0;
@@ -150,7 +175,10 @@ class FixWallGran : public Fix {
   std::vector<PairCoefficients> coefficients_;
   std::vector<Vec3> shear_, roll_;
   std::vector<ParticleStore::Id> owner_;
-  double normal_force_ = 0.0;
+  std::vector<std::uint32_t> candidates_;
+  long long candidates_build_ = -1;
+  std::size_t candidates_size_ = 0;
+  std::vector<double> normal_force_;
 };
 
 }  // namespace

@@ -11,12 +11,18 @@
 namespace talus {
 namespace {
 
-/// Key of an unordered pair of global ids.
-std::uint64_t pair_key(ParticleStore::Id a, ParticleStore::Id b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (lo << 32) ^ hi;
-}
+/// An unordered pair of global ids (smaller first) and its hash.
+struct PairKey {
+  ParticleStore::Id lo, hi;
+  PairKey(ParticleStore::Id a, ParticleStore::Id b) : lo(std::min(a, b)), hi(std::max(a, b)) {}
+  bool operator==(const PairKey& other) const { return lo == other.lo && hi == other.hi; }
+};
+struct PairKeyHash {
+  std::size_t operator()(const PairKey& key) const {
+    return std::hash<std::uint64_t>()(static_cast<std::uint64_t>(key.lo) * 0x9E3779B97F4A7C15ull ^
+                                      static_cast<std::uint64_t>(key.hi));
+  }
+};
 
 /// History saved across a rebuild, oriented from the particle with the smaller id.
 struct SavedHistory {
@@ -32,10 +38,14 @@ std::size_t NeighborList::touching_count() const {
 bool NeighborList::moved_too_far(const ParticleStore& particles, const Domain& domain) const {
   if (x_at_build_.size() != particles.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    if (norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) > limit2) return true;
-  }
-  return false;
+  const auto n = static_cast<std::ptrdiff_t>(particles.size());
+  int moved = 0;
+  // "!(d2 <= limit)" is also true for NaN, so a blown-up particle forces a rebuild, where the
+  // run's particle check reports it.
+#pragma omp parallel for schedule(static) reduction(| : moved)
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    if (!(norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) <= limit2)) moved |= 1;
+  return moved != 0;
 }
 
 void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin) {
@@ -43,15 +53,14 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");
 
   // 1. Save the history of touching pairs by global ids.
-  std::unordered_map<std::uint64_t, SavedHistory> saved;
+  // The ids are those at the previous build: particles may have been deleted since.
+  std::unordered_map<PairKey, SavedHistory, PairKeyHash> saved;
   saved.reserve(touching_count() * 2 + 1);
   for (std::size_t p = 0; p < first.size(); ++p) {
     if (!touching[p]) continue;
-    const std::uint32_t i = first[p], j = second[p];
-    if (i >= n || j >= n) continue;
-    const bool flip = particles.id[i] > particles.id[j];
-    const double sign = flip ? -1.0 : 1.0;
-    saved[pair_key(particles.id[i], particles.id[j])] = {sign * shear[p], sign * roll[p]};
+    const ParticleStore::Id id_i = ids_at_build_[first[p]], id_j = ids_at_build_[second[p]];
+    const double sign = id_i > id_j ? -1.0 : 1.0;
+    saved[PairKey(id_i, id_j)] = {sign * shear[p], sign * roll[p]};
   }
 
   // 2. Bin the particles on a grid of cells no narrower than the largest contact distance.
@@ -65,7 +74,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     if (domain.periodic[d] && n > 0 && length < 2.0 * cutoff)
       throw ScriptError("the periodic box length in " + std::string(1, char('x' + d)) + " (" +
                         format_default(length) + " m) must be at least twice the largest contact distance "
-                        "2 d_max + skin = " + format_default(cutoff) + " m");
+                        "d_max + skin = " + format_default(cutoff) + " m");
     bins[d] = std::max(1, static_cast<int>(std::min(1.0e6, std::floor(length / std::max(cutoff, 1e-300)))));
     bin_size[d] = length / bins[d];
   }
@@ -159,7 +168,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
-      const auto it = saved.find(pair_key(idi, idj));
+      const auto it = saved.find(PairKey(idi, idj));
       if (it == saved.end()) continue;
       const double sign = idi > idj ? -1.0 : 1.0;
       shear[p] = sign * it->second.shear;
@@ -168,23 +177,25 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     }
   }
 
-  // 5. Incidence lists: every pair a particle belongs to, in pair order.
+  // 5. Rows and incidence lists.
+  row_offset.assign(n + 1, 0);
   incidence_offset.assign(n + 1, 0);
   for (std::size_t p = 0; p < pairs; ++p) {
-    ++incidence_offset[first[p] + 1];
+    ++row_offset[first[p] + 1];
     ++incidence_offset[second[p] + 1];
   }
-  for (std::size_t k = 0; k < n; ++k) incidence_offset[k + 1] += incidence_offset[k];
-  incidence.resize(2 * pairs);
+  for (std::size_t k = 0; k < n; ++k) {
+    row_offset[k + 1] += row_offset[k];
+    incidence_offset[k + 1] += incidence_offset[k];
+  }
+  incidence.resize(pairs);
   {
     std::vector<std::uint32_t> fill(incidence_offset.begin(), incidence_offset.end() - 1);
-    for (std::size_t p = 0; p < pairs; ++p) {
-      incidence[fill[first[p]]++] = static_cast<std::uint32_t>(2 * p);
-      incidence[fill[second[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
-    }
+    for (std::size_t p = 0; p < pairs; ++p) incidence[fill[second[p]]++] = static_cast<std::uint32_t>(p);
   }
 
   x_at_build_ = particles.x;
+  ids_at_build_ = particles.id;
   skin_ = skin;
   ++builds_;
 }

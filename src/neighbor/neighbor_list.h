@@ -2,8 +2,9 @@
 /// wide, a half Verlet list of pairs within r_i + r_j + skin, rebuilt when some particle has
 /// moved more than half the skin. Contact history (tangential spring, rolling spring) lives
 /// with the pairs and is carried across rebuilds by global particle ids, so it survives any
-/// reordering of particles in memory. A per-particle incidence list lets forces be summed in
-/// a fixed order, which makes results identical for every thread count.
+/// reordering of particles in memory. Pairs are stored in rows (sorted by their first
+/// particle) and each particle has the list of pairs where it is second, so forces are summed
+/// in a fixed order whatever the number of threads: results are identical for every count.
 #pragma once
 
 #include <cstdint>
@@ -29,7 +30,7 @@ class NeighborList {
   /// Builds the list from scratch, keeping the history of pairs that were touching.
   void build(const ParticleStore& particles, const Domain& domain, double skin);
   /// True when some particle moved more than skin/2 since the last build (or the particle
-  /// count changed).
+  /// count changed). Global ids must stay below 2^63.
   [[nodiscard]] bool moved_too_far(const ParticleStore& particles, const Domain& domain) const;
   /// Forgets all pairs and history (after particles were added or removed between runs the
   /// next build still transfers history by id).
@@ -44,11 +45,15 @@ class NeighborList {
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`
   // Per-pair results of the force pass, summed per particle in the accumulation pass.
   std::vector<Vec3> pair_force, pair_lever, pair_rolling;
-  // Incidence: for particle k, entries [offset[k], offset[k+1]) hold pair*2 + (k is second).
+  // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
+  std::vector<std::uint32_t> row_offset;
+  // Incidence: the pairs whose `second` is particle k, in pair order, are
+  // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
 
  private:
   std::vector<Vec3> x_at_build_;
+  std::vector<ParticleStore::Id> ids_at_build_;
   double skin_ = 0.0;
   long long builds_ = 0;
 };

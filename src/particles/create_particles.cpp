@@ -203,6 +203,10 @@ void create_particles(Interpreter& in, Arguments& args) {
     const double r = 0.5 * dist.a;
     ParticleStore& particles = sim.particles;
     if (!sim.domain.inside(single_position)) throw ScriptError("single: the point lies outside the box");
+    for (int d = 0; d < 3; ++d)
+      if (!sim.domain.periodic[d] &&
+          (single_position[d] - r < sim.domain.lo[d] || single_position[d] + r > sim.domain.hi[d]))
+        throw ScriptError(std::string("single: the particle crosses the fixed ") + char('x' + d) + " boundary");
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double reach = r + particles.radius[i];
       if (norm2(sim.domain.minimum_image(single_position - particles.x[i])) < reach * reach) {
@@ -211,7 +215,9 @@ void create_particles(Interpreter& in, Arguments& args) {
         break;
       }
     }
-    particles.add(particles.max_id() + 1, type, dist.a, density, single_position);
+    const auto id = particles.max_id() + 1;
+    particles.add(id, type, dist.a, density, single_position);
+    in.output().print("Created particle " + std::to_string(id) + " of type " + std::to_string(type) + "\n");
     return;
   }
   const auto region_it = sim.regions.find(region_id);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/simulation.h"
@@ -28,6 +29,7 @@ void read_data(Interpreter& in, Arguments& args) {
   Simulation& sim = in.simulation();
   const std::string path = args.word("data file name");
   args.finish();
+  in.require_unsafe("read_data");
   std::ifstream file(path);
   if (!file) throw ScriptError("cannot open data file '" + path + "'");
   int line_number = 0;
@@ -81,9 +83,8 @@ void read_data(Interpreter& in, Arguments& args) {
 
   ParticleStore& p = sim.particles;
   const std::size_t first = p.size();
-  std::getline(file, line);  // blank line after the section name
-  ++line_number;
   long long read = 0;
+  std::unordered_set<long long> ids(p.id.begin(), p.id.end());
   while (read < atoms && std::getline(file, line)) {
     ++line_number;
     const auto w = tokens(line);
@@ -100,7 +101,7 @@ void read_data(Interpreter& in, Arguments& args) {
     Vec3 x{number(w[4], "x"), number(w[5], "y"), number(w[6], "z")};
     if (w.size() == 10)
       for (int d = 0; d < 3; ++d) x[d] += static_cast<double>(integer(w[7 + d], "image flag")) * sim.domain.length(d);
-    if (p.local_index(id) >= 0) fail("atom id " + w[0] + " is used twice");
+    if (!ids.insert(id).second) fail("atom id " + w[0] + " is used twice (or is already in use)");
     p.add(id, static_cast<int>(type), diameter, density, x);
     ++read;
   }
@@ -111,8 +112,6 @@ void read_data(Interpreter& in, Arguments& args) {
     const auto words = tokens(line);
     if (words.empty()) continue;
     if (words[0] != "Velocities") fail("unknown section '" + words[0] + "' (Talus reads Atoms and Velocities)");
-    std::getline(file, line);
-    ++line_number;
     long long count = 0;
     while (count < atoms && std::getline(file, line)) {
       ++line_number;
@@ -135,6 +134,7 @@ void write_data(Interpreter& in, Arguments& args) {
   sim.require_box("write_data");
   const std::string path = args.word("data file name");
   args.finish();
+  in.require_unsafe("write_data");
   const std::string temporary = path + ".tmp";
   {
     std::ofstream file(temporary);

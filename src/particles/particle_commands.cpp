@@ -26,13 +26,16 @@ std::pair<long long, long long> parse_range(const std::string& text, long long l
     if (!value) throw ScriptError(what + " must be an integer or a range N:M, got '" + text + "'");
     return *value;
   };
+  if (text.empty()) throw ScriptError(what + " must not be empty");
   if (text == "*") return {lo, hi};
+  std::pair<long long, long long> range;
   const auto colon = text.find(':');
-  if (colon != std::string::npos) return {number(text.substr(0, colon)), number(text.substr(colon + 1))};
-  if (text.back() == '*') return {number(text.substr(0, text.size() - 1)), hi};
-  if (text.front() == '*') return {lo, number(text.substr(1))};
-  const long long value = number(text);
-  return {value, value};
+  if (colon != std::string::npos) range = {number(text.substr(0, colon)), number(text.substr(colon + 1))};
+  else if (text.back() == '*') range = {number(text.substr(0, text.size() - 1)), hi};
+  else if (text.front() == '*') range = {lo, number(text.substr(1))};
+  else range = {number(text), number(text)};
+  if (range.second < range.first) throw ScriptError(what + " range '" + text + "' is empty (end before start)");
+  return range;
 }
 
 void atom_style(Interpreter& in, Arguments& args) {
@@ -153,11 +156,10 @@ void group(Interpreter& in, Arguments& args) {
     }
   }
   long long count = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (member[i]) {
-      p.mask[i] |= bit;
-      ++count;
-    }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (member[i]) p.mask[i] |= bit;
+    if (p.mask[i] & bit) ++count;
+  }
   in.output().print(std::to_string(count) + " particles in group " + id + "\n");
 }
 

@@ -59,8 +59,12 @@ void report_time_steps(Interpreter& in) {
 /// Zeroes forces and evaluates pair and fix forces at the current state.
 void compute_forces(Simulation& sim) {
   ParticleStore& p = sim.particles;
-  std::fill(p.f.begin(), p.f.end(), Vec3{});
-  std::fill(p.torque.begin(), p.torque.end(), Vec3{});
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    p.f[i] = Vec3{};
+    p.torque[i] = Vec3{};
+  }
   if (sim.pair) sim.pair->compute(sim);
   for (auto& fix : sim.fixes) fix->post_force(sim);
 }
@@ -139,11 +143,14 @@ void setup_run(Interpreter& in) {
   Simulation& sim = in.simulation();
   sim.require_box("run");
   if (sim.pair) {
-    if (sim.pair->settings().normal == NormalModel::Hooke && sim.pair->settings().characteristic_velocity == 0.0)
+    // LIGGGHTS scripts give the Hooke speed as fix property/global characteristicVelocity.
+    if (sim.pair->settings().normal == NormalModel::Hooke && sim.characteristic_velocity > 0.0)
       sim.pair->set_characteristic_velocity(sim.characteristic_velocity);
     sim.pair->setup(sim.materials);
   }
   check_particles(sim);
+  // Frozen flags are set afresh by the freeze fixes present now.
+  std::fill(sim.particles.frozen.begin(), sim.particles.frozen.end(), std::uint8_t{0});
   for (auto& fix : sim.fixes) fix->setup(sim);
   bool integrated = false;
   for (auto& fix : sim.fixes) integrated = integrated || fix->integrates();
@@ -171,16 +178,20 @@ void run_steps(Interpreter& in, long long steps) {
   long long last_build = sim.step;
   const double run_start = clock.run_start;
   const long long first_step = sim.step;
+  const long long builds_before = sim.neighbors.builds();
   for (long long k = 1; k <= steps; ++k) {
     for (auto& fix : sim.fixes) fix->initial_integrate(sim);
     ++sim.step;
     sim.time += sim.dt;
-    if (sim.step - last_build >= neighbor.delay && sim.step % neighbor.every == 0) {
-      const bool removed = check_particles(sim);
-      if (removed) {
+    if (sim.step - last_build >= neighbor.delay && sim.step % neighbor.every == 0 &&
+        (!neighbor.check || sim.neighbors.moved_too_far(sim.particles, sim.domain))) {
+      // Lost and non-finite particles are looked for whenever the list is rebuilt (as LAMMPS
+      // does); a particle cannot get further than skin/2 beyond a boundary before that.
+      if (check_particles(sim)) {
+        std::fill(sim.particles.frozen.begin(), sim.particles.frozen.end(), std::uint8_t{0});
         for (auto& fix : sim.fixes) fix->setup(sim);
       }
-      if (removed || !neighbor.check || sim.neighbors.moved_too_far(sim.particles, sim.domain)) {
+      {
         for (auto& x : sim.particles.x) sim.domain.wrap(x);
         sim.neighbors.build(sim.particles, sim.domain, neighbor.skin);
         last_build = sim.step;
@@ -197,10 +208,10 @@ void run_steps(Interpreter& in, long long steps) {
   char line[256];
   std::snprintf(line, sizeof line,
                 "Loop time of %g on 1 procs for %lld steps with %zu atoms (%.4g particle-steps/s, %lld neighbour "
-                "builds)\n",
+                "builds, %zu pairs, %zu contacts)\n",
                 seconds, sim.step - first_step, sim.particles.size(),
                 seconds > 0 ? static_cast<double>(sim.particles.size()) * static_cast<double>(sim.step - first_step) / seconds : 0.0,
-                sim.neighbors.builds());
+                sim.neighbors.builds() - builds_before, sim.neighbors.pair_count(), sim.neighbors.touching_count());
   in.output().print(line);
   if (sim.lost > 0) in.output().print("Lost particles so far: " + std::to_string(sim.lost) + "\n");
 }
