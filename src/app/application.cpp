@@ -9,6 +9,7 @@
 #include "core/strings.h"
 #include "contact/contact_commands.h"
 #include "fix/fix_commands.h"
+#include "output/dump.h"
 #include "output/thermo.h"
 #include "particles/create_particles.h"
 #include "particles/particle_commands.h"
@@ -28,6 +29,7 @@ void register_builtin_commands(Interpreter& interpreter) {
   register_contact_commands(interpreter);
   register_fix_commands(interpreter);
   register_thermo_commands(interpreter);
+  register_dump_commands(interpreter);
   register_run_commands(interpreter);
 }
 

@@ -1,3 +1,4 @@
+#include "core/parallel.h"
 #include "contact/pair_granular.h"
 
 #include <cmath>
@@ -54,10 +55,11 @@ PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials,
 
 namespace {
 
-/// The pair loop for one contact law. Pass 1 runs over rows (the pairs of each first
-/// particle i, owned by one thread), sums the forces on i in pair order and keeps each pair's
-/// force for its second particle; pass 2 sums those for every particle in pair order. The
-/// result does not depend on the number of threads.
+/// The pair loop for one contact law. Pass 1 runs over rows (the pairs of each first particle
+/// i, owned by one thread), sums the forces on i and keeps each pair's force for its second
+/// particle; pass 2 adds those to the second particles. Both sums run in the order of the
+/// partners' global ids, so the result does not depend on the number of threads, on the
+/// memory order of the particles or on when the list was built.
 template <NormalModel Normal, RollingModel Rolling>
 void compute_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
@@ -67,7 +69,7 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   const double v_char = pair.settings().characteristic_velocity;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     Vec3 force_i, torque_i;
     const Vec3 xi = P.x[i];
@@ -108,8 +110,10 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       s.v_rel = P.v[i] - P.v[j];
       s.w_sum = ri * P.omega[i] + P.radius[j] * P.omega[j];
       s.w_rel = P.omega[i] - P.omega[j];
-      const ContactResult result = evaluate_contact<Normal, Rolling>(
-          s, pair.coefficients(type_i, P.type[j]), v_char, dt, list.shear[p], list.roll[p]);
+      Vec3 no_rolling_history;
+      Vec3& roll = Rolling == RollingModel::ElasticPlastic ? list.roll[p] : no_rolling_history;
+      const ContactResult result =
+          evaluate_contact<Normal, Rolling>(s, pair.coefficients(type_i, P.type[j]), v_char, dt, list.shear[p], roll);
       force_i += result.force;
       torque_i += ri * result.lever;
       if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
@@ -121,7 +125,7 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
     P.torque[i] += torque_i;
   }
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     Vec3 force, torque;
     const double radius = P.radius[k];

@@ -14,6 +14,7 @@
 #include "core/domain.h"
 #include "fix/fix.h"
 #include "neighbor/neighbor_list.h"
+#include "output/dump.h"
 #include "particles/groups.h"
 #include "particles/particle_store.h"
 #include "region/region.h"
@@ -47,6 +48,7 @@ struct Simulation {
   NeighborList neighbors;
   std::vector<std::unique_ptr<Fix>> fixes;
   ThermoSettings thermo;
+  std::vector<std::unique_ptr<Dump>> dumps;
 
   double dt = 1.0e-8;   ///< s (LAMMPS default for SI units)
   long long step = 0;
@@ -55,7 +57,8 @@ struct Simulation {
   /// command that may change the state clears it, so the next run recomputes them; a run that
   /// continues the previous one does not, which keeps `run N; run M` identical to `run N+M`.
   bool forces_current = false;
-  long long lost = 0;   ///< particles deleted after leaving the box (thermo_modify lost ignore)
+  long long lost = 0;
+  long long last_sort_step = -1;  ///< step of the last spatial sort of the particles   ///< particles deleted after leaving the box (thermo_modify lost ignore)
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;

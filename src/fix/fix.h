@@ -35,6 +35,8 @@ class Fix {
   virtual void post_force(Simulation&) {}
   /// Second half kick.
   virtual void final_integrate(Simulation&) {}
+  /// After the particles were reordered in memory (per-particle state must follow the ids).
+  virtual void reorder(Simulation&) {}
   /// When the fix is removed (`unfix`).
   virtual void on_remove(Simulation&) {}
   /// Value for `f_ID` in expressions and thermo (nullopt: the fix has none).

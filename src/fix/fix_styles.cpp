@@ -2,6 +2,7 @@
 /// definition property/global. Walls are in fix_wall_gran.cpp.
 #include <cmath>
 
+#include "core/parallel.h"
 #include "core/error.h"
 #include "core/simulation.h"
 #include "core/strings.h"
@@ -29,7 +30,7 @@ class FixNveSphere : public Fix {
     const double dt = sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       if (!(p.mask[i] & bit) || p.frozen[i]) continue;
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
@@ -43,7 +44,7 @@ class FixNveSphere : public Fix {
     const double half = 0.5 * sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       if (!(p.mask[i] & bit) || p.frozen[i]) continue;
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
@@ -75,7 +76,7 @@ class FixGravity : public Fix {
     ParticleStore& p = sim.particles;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
     for (std::ptrdiff_t i = 0; i < n; ++i)
       if (p.mask[i] & bit) p.f[i] += p.mass[i] * acceleration_;
   }

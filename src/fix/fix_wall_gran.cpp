@@ -1,3 +1,4 @@
+#include "core/parallel.h"
 #include "fix/fix_wall_gran.h"
 
 #include <cmath>
@@ -68,7 +69,11 @@ class FixWallGran : public Fix {
     const int ntypes = sim.materials.ntypes();
     coefficients_.clear();
     for (int t = 1; t <= ntypes; ++t) coefficients_.push_back(sim.pair->wall_coefficients(sim.materials, t, wall_type_));
-    // Carry each particle's wall history over by id (particles may have been added or removed).
+    reorder(sim);
+  }
+
+  /// Carries each particle's wall history over by id (particles added, removed or moved).
+  void reorder(Simulation& sim) override {
     const ParticleStore& p = sim.particles;
     std::vector<Vec3> shear(p.size()), roll(p.size());
     for (std::size_t k = 0; k < owner_.size(); ++k) {
@@ -135,7 +140,7 @@ class FixWallGran : public Fix {
     ParticleStore& p = sim.particles;
     const double dt = sim.dt;
     const auto count = static_cast<std::ptrdiff_t>(candidates_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (count >= kParallelMinimum)
     for (std::ptrdiff_t k = 0; k < count; ++k) {
       const std::uint32_t i = candidates_[k];
       const double gap = p.x[i][axis_] - position_;

@@ -1,3 +1,4 @@
+#include "core/parallel.h"
 #include "neighbor/neighbor_list.h"
 
 #include <algorithm>
@@ -31,6 +32,25 @@ struct SavedHistory {
 
 }  // namespace
 
+std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin) {
+  const std::size_t n = particles.size();
+  std::array<long long, 3> bins{};
+  for (int d = 0; d < 3; ++d)
+    bins[d] = std::max(1LL, static_cast<long long>(std::min(1.0e5, std::floor(domain.length(d) / bin))));
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<long long, 3> b{};
+    for (int d = 0; d < 3; ++d)
+      b[d] = std::clamp(static_cast<long long>(std::floor((particles.x[i][d] - domain.lo[d]) / domain.length(d) * bins[d])),
+                        0LL, bins[d] - 1);
+    key[i] = static_cast<std::uint64_t>((b[2] * bins[1] + b[1]) * bins[0] + b[0]);
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 std::size_t NeighborList::touching_count() const {
   return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
 }
@@ -42,13 +62,13 @@ bool NeighborList::moved_too_far(const ParticleStore& particles, const Domain& d
   int moved = 0;
   // "!(d2 <= limit)" is also true for NaN, so a blown-up particle forces a rebuild, where the
   // run's particle check reports it.
-#pragma omp parallel for schedule(static) reduction(| : moved)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum) reduction(| : moved)
   for (std::ptrdiff_t i = 0; i < n; ++i)
     if (!(norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) <= limit2)) moved |= 1;
   return moved != 0;
 }
 
-void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin) {
+void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling) {
   const std::size_t n = particles.size();
   if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");
 
@@ -60,7 +80,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     if (!touching[p]) continue;
     const ParticleStore::Id id_i = ids_at_build_[first[p]], id_j = ids_at_build_[second[p]];
     const double sign = id_i > id_j ? -1.0 : 1.0;
-    saved[PairKey(id_i, id_j)] = {sign * shear[p], sign * roll[p]};
+    saved[PairKey(id_i, id_j)] = {sign * shear[p], roll.empty() ? Vec3{} : sign * roll[p]};
   }
 
   // 2. Bin the particles on a grid of cells no narrower than the largest contact distance.
@@ -113,7 +133,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     else offsets[d] = {-1, 0, 1};
   }
 
-  // 3. Pairs (i < j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
+  // 3. Pairs (id_i < id_j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
   first.clear();
   second.clear();
   for (std::size_t i = 0; i < n; ++i) {
@@ -134,7 +154,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
           const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
           for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
             const std::uint32_t j = bin_particles[k];
-            if (j <= i) continue;
+            if (particles.id[j] <= particles.id[i]) continue;  // each pair once: first = smaller id
             if (particles.frozen[i] && particles.frozen[j]) continue;
             const double reach = particles.radius[i] + particles.radius[j] + skin;
             if (norm2(domain.minimum_image(xi - particles.x[j])) < reach * reach) {
@@ -146,13 +166,14 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
       }
     }
   }
-  // Within one i, order pairs by j so the list does not depend on the binning.
+  // Within one row, order pairs by the partner's global id.
   {
     std::size_t start = 0;
     while (start < first.size()) {
       std::size_t end = start;
       while (end < first.size() && first[end] == first[start]) ++end;
-      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start), second.begin() + static_cast<std::ptrdiff_t>(end));
+      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start), second.begin() + static_cast<std::ptrdiff_t>(end),
+                [&](std::uint32_t a, std::uint32_t b) { return particles.id[a] < particles.id[b]; });
       start = end;
     }
   }
@@ -161,10 +182,10 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   const std::size_t pairs = first.size();
   touching.assign(pairs, 0);
   shear.assign(pairs, Vec3{});
-  roll.assign(pairs, Vec3{});
+  roll.assign(rolling ? pairs : 0, Vec3{});
   pair_force.assign(pairs, Vec3{});
   pair_lever.assign(pairs, Vec3{});
-  pair_rolling.assign(pairs, Vec3{});
+  pair_rolling.assign(rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
@@ -172,12 +193,15 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
       if (it == saved.end()) continue;
       const double sign = idi > idj ? -1.0 : 1.0;
       shear[p] = sign * it->second.shear;
-      roll[p] = sign * it->second.roll;
+      if (rolling) roll[p] = sign * it->second.roll;
       touching[p] = 1;
     }
   }
 
-  // 5. Rows and incidence lists.
+  // 5. Rows (the pairs of each first particle) and incidence lists (the pairs where a particle
+  // is second), both ordered by the partner's global id. Which particle of a pair is first
+  // depends only on the ids, so the order of every force sum does not depend on where the
+  // particles sit in memory, on when the list was built, or on the number of threads.
   row_offset.assign(n + 1, 0);
   incidence_offset.assign(n + 1, 0);
   for (std::size_t p = 0; p < pairs; ++p) {
@@ -193,6 +217,9 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     std::vector<std::uint32_t> fill(incidence_offset.begin(), incidence_offset.end() - 1);
     for (std::size_t p = 0; p < pairs; ++p) incidence[fill[second[p]]++] = static_cast<std::uint32_t>(p);
   }
+  for (std::size_t k = 0; k < n; ++k)
+    std::sort(incidence.begin() + incidence_offset[k], incidence.begin() + incidence_offset[k + 1],
+              [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
 
   x_at_build_ = particles.x;
   ids_at_build_ = particles.id;

@@ -2,9 +2,10 @@
 /// wide, a half Verlet list of pairs within r_i + r_j + skin, rebuilt when some particle has
 /// moved more than half the skin. Contact history (tangential spring, rolling spring) lives
 /// with the pairs and is carried across rebuilds by global particle ids, so it survives any
-/// reordering of particles in memory. Pairs are stored in rows (sorted by their first
-/// particle) and each particle has the list of pairs where it is second, so forces are summed
-/// in a fixed order whatever the number of threads: results are identical for every count.
+/// reordering of particles in memory. A pair's first particle is the one with the smaller
+/// global id; pairs are stored in rows by first particle, and every force sum runs in the
+/// order of the partners' global ids, so results do not depend on the number of threads, on
+/// when the list was rebuilt, or on where particles sit in memory.
 #pragma once
 
 #include <cstdint>
@@ -24,11 +25,16 @@ struct NeighborSettings {
   bool check = true;
 };
 
+/// The order that puts particles in the same spatial bin next to each other in memory (bins
+/// of width `bin`, x fastest), for cache-friendly pair loops.
+std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin);
+
 /// The pair list with its contact history.
 class NeighborList {
  public:
   /// Builds the list from scratch, keeping the history of pairs that were touching.
-  void build(const ParticleStore& particles, const Domain& domain, double skin);
+  /// `rolling` allocates the rolling history and torques (rolling resistance in use).
+  void build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling = false);
   /// True when some particle moved more than skin/2 since the last build (or the particle
   /// count changed). Global ids must stay below 2^63.
   [[nodiscard]] bool moved_too_far(const ParticleStore& particles, const Domain& domain) const;
@@ -38,16 +44,16 @@ class NeighborList {
   [[nodiscard]] long long builds() const { return builds_; }
   [[nodiscard]] std::size_t touching_count() const;
 
-  // One entry per pair (first < second in local index), structure of arrays.
+  // One entry per pair (id of first < id of second), structure of arrays.
   std::vector<std::uint32_t> first, second;
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
-  std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`
+  std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
   // Per-pair results of the force pass, summed per particle in the accumulation pass.
-  std::vector<Vec3> pair_force, pair_lever, pair_rolling;
+  std::vector<Vec3> pair_force, pair_lever, pair_rolling;  // pair_rolling: empty without rolling
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
   std::vector<std::uint32_t> row_offset;
-  // Incidence: the pairs whose `second` is particle k, in pair order, are
+  // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
   // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
 

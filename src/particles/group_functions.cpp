@@ -60,7 +60,8 @@ void register_group_functions(Interpreter& interpreter) {
                                        const Simulation& sim = in.simulation();
                                        const unsigned bit = sim.groups.bit(a[0]);
                                        const std::string& which = a[1];
-                                       if (which.size() != 4 || (which.substr(1) != "min" && which.substr(1) != "max"))
+                                       if (which.size() != 4 || (which.substr(1) != "min" && which.substr(1) != "max") ||
+                                           (which[0] != 'x' && which[0] != 'y' && which[0] != 'z'))
                                          throw ScriptError("bound() takes xmin, xmax, ymin, ymax, zmin or zmax, got '" +
                                                            which + "'");
                                        const int d = dimension(which.substr(0, 1));

@@ -72,6 +72,39 @@ void ParticleStore::remove_if(const std::vector<bool>& doomed) {
   index_valid_ = false;
 }
 
+namespace {
+template <class T>
+void apply_order(std::vector<T>& values, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(values.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = values[order[k]];
+  values.swap(scratch);
+}
+}  // namespace
+
+void ParticleStore::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<Vec3> vectors;
+  std::vector<double> scalars;
+  apply_order(x, order, vectors);
+  apply_order(v, order, vectors);
+  apply_order(omega, order, vectors);
+  apply_order(f, order, vectors);
+  apply_order(torque, order, vectors);
+  apply_order(radius, order, scalars);
+  apply_order(density, order, scalars);
+  apply_order(mass, order, scalars);
+  apply_order(inv_mass, order, scalars);
+  apply_order(inv_inertia, order, scalars);
+  std::vector<Id> ids;
+  apply_order(id, order, ids);
+  std::vector<int> ints;
+  apply_order(type, order, ints);
+  std::vector<unsigned> masks;
+  apply_order(mask, order, masks);
+  std::vector<std::uint8_t> bytes;
+  apply_order(frozen, order, bytes);
+  index_valid_ = false;
+}
+
 ParticleStore::Id ParticleStore::max_id() const {
   return id.empty() ? 0 : *std::max_element(id.begin(), id.end());
 }

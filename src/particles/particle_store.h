@@ -26,6 +26,8 @@ class ParticleStore {
   void update_mass(std::size_t i);
   /// Removes the particles whose flag is true, keeping the others in order.
   void remove_if(const std::vector<bool>& doomed);
+  /// Reorders the particles: the particle at new index k is the one at old index order[k].
+  void permute(const std::vector<std::uint32_t>& order);
   /// The largest id in use (0 when empty); new particles get larger ids.
   [[nodiscard]] Id max_id() const;
   /// Local index of a global id, or -1. Rebuilt on demand after changes.

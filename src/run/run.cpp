@@ -1,3 +1,4 @@
+#include "core/parallel.h"
 #include "run/run.h"
 
 #include <unistd.h>
@@ -56,11 +57,39 @@ void report_time_steps(Interpreter& in) {
                         format_default(t_rayleigh) + " s of the smallest particle");
 }
 
+/// Steps between two spatial sorts of the particles in memory.
+constexpr long long kSortInterval = 1000;
+
+/// Puts particles that are close in space close in memory (results do not change: forces are
+/// summed in the order of global ids). Fixes with per-particle state follow by id.
+void sort_particles(Simulation& sim) {
+  double r_max = 0.0;
+  for (double r : sim.particles.radius) r_max = std::max(r_max, r);
+  sim.particles.permute(spatial_order(sim.particles, sim.domain, 2.0 * r_max + sim.neighbor_settings.skin));
+  for (auto& fix : sim.fixes) fix->reorder(sim);
+  sim.last_sort_step = sim.step;
+}
+
+/// Brings particles that crossed a periodic face back into the box, every step, so that the
+/// coordinates (and their rounding) depend only on the trajectory, not on when lists are built.
+void wrap_periodic(Simulation& sim) {
+  const Domain& domain = sim.domain;
+  if (!domain.periodic[0] && !domain.periodic[1] && !domain.periodic[2]) return;
+  auto& x = sim.particles.x;
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t i = 0; i < n; ++i) domain.wrap(x[i]);
+}
+
+bool uses_rolling(const Simulation& sim) {
+  return sim.pair && sim.pair->settings().rolling != RollingModel::None;
+}
+
 /// Zeroes forces and evaluates pair and fix forces at the current state.
 void compute_forces(Simulation& sim) {
   ParticleStore& p = sim.particles;
   const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     p.f[i] = Vec3{};
     p.torque[i] = Vec3{};
@@ -156,7 +185,8 @@ void setup_run(Interpreter& in) {
   for (auto& fix : sim.fixes) integrated = integrated || fix->integrates();
   if (!integrated && sim.particles.size() > 0) in.output().warning("no fix integrates the particles (fix nve/sphere)");
   for (auto& x : sim.particles.x) sim.domain.wrap(x);
-  sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin);
+  sort_particles(sim);
+  sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin, uses_rolling(sim));
   report_time_steps(in);
 }
 
@@ -165,7 +195,17 @@ void setup_run(Interpreter& in) {
 void run_steps(Interpreter& in, long long steps) {
   setup_run(in);
   Simulation& sim = in.simulation();
-  if (!sim.forces_current) compute_forces(sim);
+  if (!sim.forces_current) {
+    // Forces of the current state without advancing the contact histories (dt = 0 in the
+    // tangential and rolling springs): every run step advances them exactly once.
+    struct RestoreTimestep {
+      Simulation& sim;
+      double dt;
+      ~RestoreTimestep() { sim.dt = dt; }
+    } restore{sim, sim.dt};
+    sim.dt = 0.0;
+    compute_forces(sim);
+  }
   RunClock clock;
   clock.run_start = wall_seconds();
   clock.last_output = clock.run_start;
@@ -173,6 +213,7 @@ void run_steps(Interpreter& in, long long steps) {
   clock.last_output_step = sim.step;
   print_thermo_header(in);
   print_thermo_line(in, clock);
+  for (auto& dump : sim.dumps) dump->maybe_write(sim);
   Progress progress(in, steps);
   const NeighborSettings& neighbor = sim.neighbor_settings;
   long long last_build = sim.step;
@@ -181,6 +222,7 @@ void run_steps(Interpreter& in, long long steps) {
   const long long builds_before = sim.neighbors.builds();
   for (long long k = 1; k <= steps; ++k) {
     for (auto& fix : sim.fixes) fix->initial_integrate(sim);
+    wrap_periodic(sim);
     ++sim.step;
     sim.time += sim.dt;
     if (sim.step - last_build >= neighbor.delay && sim.step % neighbor.every == 0 &&
@@ -192,14 +234,15 @@ void run_steps(Interpreter& in, long long steps) {
         for (auto& fix : sim.fixes) fix->setup(sim);
       }
       {
-        for (auto& x : sim.particles.x) sim.domain.wrap(x);
-        sim.neighbors.build(sim.particles, sim.domain, neighbor.skin);
+        if (sim.step - sim.last_sort_step >= kSortInterval) sort_particles(sim);
+        sim.neighbors.build(sim.particles, sim.domain, neighbor.skin, uses_rolling(sim));
         last_build = sim.step;
       }
     }
     compute_forces(sim);
     for (auto& fix : sim.fixes) fix->final_integrate(sim);
     if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in, clock);
+    for (auto& dump : sim.dumps) dump->maybe_write(sim);
     progress.update(k);
   }
   progress.finish();
@@ -254,7 +297,7 @@ void register_run_commands(Interpreter& interpreter) {
         in.execute(command);
       }
     }
-  });
+  }, Interpreter::Effect::KeepsState);
 }
 
 }  // namespace talus

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Collapse benchmark: Talus against LIGGGHTS 3.8 on the same input, in the same run, as ratios.
+# Case: ../shared/peers/liggghts (4117 particles, 1315 frozen; Hertz, e = mu = 0.5; dt = 1e-6 s).
+#   bench/run_bench.sh [STEPS]        (default 20000 steps; the peer input runs 100000)
+# Prints particle-steps per second of each program, the ratios, the two-thread speed-up, the
+# cost per particle-step of a 4x larger case, memory per particle, and whether one and two
+# threads give the same final state to the last bit.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+talus=${TALUS:-$root/build/talus}
+peers=${PEERS:-$root/../shared/peers/liggghts}
+steps=${1:-20000}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp "$peers"/* "$work"/
+cd "$work"
+sed "s/^run 100000/run $steps/" in.bench_collapse > in.bench
+# The same case with a final dump, for the bitwise thread comparison.
+sed "s/^run 100000/dump final all custom $steps final_*.dump id x y z vx vy vz\nrun $steps/" in.bench_collapse > in.bench_dump
+# 4x case: the column and base replicated four times along the periodic z direction.
+awk -v copies=4 '
+  /zlo zhi/ { printf "%s %.10g zlo zhi\n", $1, $2 * copies; next }
+  / atoms$/ { n = $1; printf "%d atoms\n", n * copies; next }
+  /^Atoms/ { print; getline; print; atoms = 1; next }
+  atoms && NF == 7 { line[++k] = $0; if (k == n) { for (c = 0; c < copies; c++) for (i = 1; i <= n; i++) {
+      split(line[i], f, " "); printf "%d %s %s %s %s %s %.10g\n", f[1] + c * n, f[2], f[3], f[4], f[5], f[6], f[7] + c * 0.01 } atoms = 0 }
+    next }
+  { print }' collapse_a1.data > collapse_a1_x4.data
+sed "s/collapse_a1.data/collapse_a1_x4.data/" in.bench > in.bench_x4
+
+loop_time() { grep -m1 "Loop time of" "$1" | awk '{print $4}'; }
+rss_kb() { awk '/Maximum resident/ {print $6}' "$1"; }
+run_talus() {  # threads input label
+  OMP_NUM_THREADS=$1 /usr/bin/time -v "$talus" -in "$2" -log none > "$3.out" 2> "$3.time"
+  echo "$(loop_time "$3.out") $(rss_kb "$3.time")"
+}
+run_liggghts() {
+  /usr/bin/time -v liggghts -in in.bench -log none > "$1.out" 2> "$1.time"
+  echo "$(loop_time "$1.out") $(rss_kb "$1.time")"
+}
+
+have_liggghts=0
+command -v liggghts > /dev/null && have_liggghts=1
+declare -a lig t1 t2
+for rep in 1 2; do  # interleaved, so that machine load affects all alike
+  if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
+  t1+=("$(run_talus 1 in.bench t1_$rep)")
+  t2+=("$(run_talus 2 in.bench t2_$rep)")
+done
+x4=$(run_talus 1 in.bench_x4 x4)
+OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
+OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" two.dump
+
+best() { printf '%s\n' "$@" | awk '{print $1}' | sort -g | head -1; }
+n=4117
+t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}")
+rate() { awk -v n="$1" -v s="$steps" -v t="$2" 'BEGIN { printf "%.4g", n * s / t }'; }
+echo "steps: $steps, particles: $n (4x case: $((4 * n)))"
+echo "best of 2 loop times (s):"
+if [ $have_liggghts = 1 ]; then
+  lig_best=$(best "${lig[@]}")
+  echo "  LIGGGHTS 3.8, 1 proc : $lig_best   ($(rate $n "$lig_best") particle-steps/s)"
+fi
+echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/s)"
+echo "  Talus, 2 threads     : $t2_best   ($(rate $n "$t2_best") particle-steps/s)"
+x4_time=${x4% *}
+echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
+echo "ratios:"
+if [ $have_liggghts = 1 ]; then
+  echo "  Talus 1 thread / LIGGGHTS : $(awk -v a="$lig_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
+  echo "  Talus 2 threads / LIGGGHTS: $(awk -v a="$lig_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
+fi
+echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
+echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
+rss1=${t1[0]#* }; rss4=${x4#* }
+echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"
+if cmp -s one.dump two.dump; then echo "bitwise: 1 and 2 threads give identical final states"; else echo "bitwise: 1 and 2 threads DIFFER"; fi
