@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include "contact/contact_commands.h"
 #include "core/error.h"
 #include "core/output.h"
 #include "core/strings.h"
-#include "contact/contact_commands.h"
 #include "fix/fix_commands.h"
 #include "output/dump.h"
 #include "output/thermo.h"
@@ -69,8 +69,8 @@ Options parse_options(const std::vector<std::string>& arguments) {
       options.input = value_of(i, option);
     } else if (option == "-var" || option == "-v") {
       std::vector<std::string> variable{value_of(i, option)};
-      while (i + 1 < arguments.size() && (arguments[i + 1].empty() || arguments[i + 1][0] != '-' ||
-                                          parse_double(arguments[i + 1])))
+      while (i + 1 < arguments.size() &&
+             (arguments[i + 1].empty() || arguments[i + 1][0] != '-' || parse_double(arguments[i + 1])))
         variable.push_back(arguments[++i]);
       if (variable.size() < 2) throw ScriptError("option -var " + variable[0] + " needs at least one value");
       options.variables.push_back(variable);
@@ -78,7 +78,8 @@ Options parse_options(const std::vector<std::string>& arguments) {
       options.log = value_of(i, option);
     } else if (option == "-echo" || option == "-e") {
       options.echo = value_of(i, option);
-      if (options.echo != "none" && options.echo != "screen" && options.echo != "log" && options.echo != "both")
+      if (options.echo != "none" && options.echo != "screen" && options.echo != "log" &&
+          options.echo != "both")
         throw ScriptError("option -echo must be none, screen, log or both, got '" + options.echo + "'");
     } else if (option == "-screen" || option == "-sc") {
       options.screen = value_of(i, option);
@@ -158,8 +159,8 @@ int run_application(const std::vector<std::string>& arguments, std::istream& sta
     output.print_error(std::string("ERROR: internal error (please report): ") + error.what());
     return 2;
   }
-  const long long seconds = static_cast<long long>(
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  const long long seconds =
+      static_cast<long long>(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   char wall[64];
   std::snprintf(wall, sizeof wall, "Total wall time: %lld:%02lld:%02lld\n", seconds / 3600, seconds / 60 % 60,
                 seconds % 60);

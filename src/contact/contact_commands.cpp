@@ -12,28 +12,12 @@
 namespace talus {
 namespace {
 
-/// Expands a type argument "*", "N", "N*", "*N", "N:M" into [first, last].
-std::pair<int, int> type_range(const std::string& text, int ntypes) {
-  auto value = [&](const std::string& part) {
-    const auto number = parse_integer(part);
-    if (!number || *number < 1 || *number > ntypes)
-      throw ScriptError("type '" + text + "' must be in 1.." + std::to_string(ntypes) + " or a range like * or 1*2");
-    return static_cast<int>(*number);
-  };
-  if (text == "*") return {1, ntypes};
-  if (text.empty()) throw ScriptError("a type must not be empty");
-  if (const auto colon = text.find(':'); colon != std::string::npos) return {value(text.substr(0, colon)), value(text.substr(colon + 1))};
-  if (text.size() > 1 && text.back() == '*') return {value(text.substr(0, text.size() - 1)), ntypes};
-  if (text.size() > 1 && text.front() == '*') return {1, value(text.substr(1))};
-  const int single = value(text);
-  return {single, single};
-}
-
-/// type_range with the check that the range is not empty.
+/// Expands a type argument "*", "N", "N*", "*N", "N:M" into [first, last] within 1..ntypes.
 std::pair<int, int> checked_type_range(const std::string& text, int ntypes) {
-  const auto range = type_range(text, ntypes);
-  if (range.second < range.first) throw ScriptError("type range '" + text + "' is empty (end before start)");
-  return range;
+  const auto [first, last] = parse_range(text, 1, ntypes, "type");
+  if (first < 1 || last > ntypes)
+    throw ScriptError("type '" + text + "' must be in 1.." + std::to_string(ntypes) + " or a range like * or 1*2");
+  return {static_cast<int>(first), static_cast<int>(last)};
 }
 
 /// `material TYPES youngs Y poisson NU`
@@ -46,8 +30,10 @@ void material(Interpreter& in, Arguments& args) {
     const std::string keyword = args.keyword("material keyword", {"youngs", "poisson"});
     const double value = args.number(keyword == "youngs" ? "Young's modulus" : "Poisson's ratio");
     for (int t = first; t <= last; ++t) {
-      if (keyword == "youngs") sim.materials.set_youngs(t, value);
-      else sim.materials.set_poisson(t, value);
+      if (keyword == "youngs")
+        sim.materials.set_youngs(t, value);
+      else
+        sim.materials.set_poisson(t, value);
     }
   }
 }
@@ -56,17 +42,22 @@ void material(Interpreter& in, Arguments& args) {
 void pair_values(Simulation& sim, const std::string& types_i, const std::string& types_j, Arguments& args) {
   const auto [i0, i1] = checked_type_range(types_i, sim.domain.ntypes);
   const auto [j0, j1] = checked_type_range(types_j, sim.domain.ntypes);
-  if (args.done()) throw ScriptError("expected restitution, friction, rolling_friction or rolling_damping values");
+  if (args.done())
+    throw ScriptError("expected restitution, friction, rolling_friction or rolling_damping values");
   while (!args.done()) {
     const std::string keyword =
         args.keyword("contact keyword", {"restitution", "friction", "rolling_friction", "rolling_damping"});
     const double value = args.number(keyword);
     for (int i = i0; i <= i1; ++i)
       for (int j = j0; j <= j1; ++j) {
-        if (keyword == "restitution") sim.materials.set_restitution(i, j, value);
-        else if (keyword == "friction") sim.materials.set_friction(i, j, value);
-        else if (keyword == "rolling_friction") sim.materials.set_rolling_friction(i, j, value);
-        else sim.materials.set_rolling_damping(i, j, value);
+        if (keyword == "restitution")
+          sim.materials.set_restitution(i, j, value);
+        else if (keyword == "friction")
+          sim.materials.set_friction(i, j, value);
+        else if (keyword == "rolling_friction")
+          sim.materials.set_rolling_friction(i, j, value);
+        else
+          sim.materials.set_rolling_damping(i, j, value);
       }
   }
 }
@@ -98,7 +89,8 @@ void pair_coeff(Interpreter& in, Arguments& args) {
   checked_type_range(j, sim.domain.ntypes);
   if (args.done()) return;
   const std::string next = args.peek();
-  if (next != "restitution" && next != "friction" && next != "rolling_friction" && next != "rolling_damping") {
+  if (next != "restitution" && next != "friction" && next != "rolling_friction" &&
+      next != "rolling_damping") {
     const std::string file = args.word("parameter file");
     args.finish();
     if (i != "*" || j != "*") throw ScriptError("a parameter file is read with 'pair_coeff * * FILE'");
@@ -125,11 +117,16 @@ void neigh_modify(Interpreter& in, Arguments& args) {
   NeighborSettings& settings = in.simulation().neighbor_settings;
   if (args.done()) throw ScriptError("neigh_modify needs a keyword: every, delay, check");
   while (!args.done()) {
-    const std::string keyword = args.keyword("neigh_modify keyword", {"every", "delay", "check", "one", "page"});
-    if (keyword == "every") settings.every = static_cast<int>(args.integer_at_least("every", 1));
-    else if (keyword == "delay") settings.delay = static_cast<int>(args.integer_at_least("delay", 0));
-    else if (keyword == "check") settings.check = args.yes_no("check");
-    else args.integer_at_least(keyword, 1);  // LAMMPS memory limits: not needed here
+    const std::string keyword =
+        args.keyword("neigh_modify keyword", {"every", "delay", "check", "one", "page"});
+    if (keyword == "every")
+      settings.every = static_cast<int>(args.integer_at_least("every", 1));
+    else if (keyword == "delay")
+      settings.delay = static_cast<int>(args.integer_at_least("delay", 0));
+    else if (keyword == "check")
+      settings.check = args.yes_no("check");
+    else
+      args.integer_at_least(keyword, 1);  // LAMMPS memory limits: not needed here
   }
 }
 

@@ -48,14 +48,14 @@ struct PairCoefficients {
 
 /// Geometry and kinematics of one contact, seen from particle i.
 struct ContactState {
-  Vec3 n;                 ///< unit normal from j to i
-  double delta;           ///< overlap r_i + r_j - |x_i - x_j| (> 0)
-  double r_eff;           ///< R* (for a wall: r_i)
-  double m_eff;           ///< m* (frozen partner: the other mass; wall: m_i)
-  double rolling_inertia; ///< I_r for epsd (see header)
-  Vec3 v_rel;             ///< v_i - v_j
-  Vec3 w_sum;             ///< r_i w_i + r_j w_j (contact-point spin term)
-  Vec3 w_rel;             ///< w_i - w_j (rolling)
+  Vec3 n;                  ///< unit normal from j to i
+  double delta;            ///< overlap r_i + r_j - |x_i - x_j| (> 0)
+  double r_eff;            ///< R* (for a wall: r_i)
+  double m_eff;            ///< m* (frozen partner: the other mass; wall: m_i)
+  double rolling_inertia;  ///< I_r for epsd (see header)
+  Vec3 v_rel;              ///< v_i - v_j
+  Vec3 w_sum;              ///< r_i w_i + r_j w_j (contact-point spin term)
+  Vec3 w_rel;              ///< w_i - w_j (rolling)
 };
 
 /// What one contact gives: force on i (on j: minus it), the lever direction of the tangential
@@ -75,8 +75,8 @@ struct ContactSettings {
 
 /// Evaluates one contact and updates its history (`shear` = xi, `roll` = epsd spring torque).
 template <NormalModel Normal, RollingModel Rolling>
-inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficients& c, double characteristic_velocity,
-                                      double dt, Vec3& shear, Vec3& roll) {
+inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficients& c,
+                                      double characteristic_velocity, double dt, Vec3& shear, Vec3& roll) {
   double kn, kt, gamma_n, gamma_t;
   if constexpr (Normal == NormalModel::Hertz) {
     // S_n = 2 Y* root and S_t = 8 G* root share sqrt(root m*), so one square root serves both.

@@ -29,9 +29,11 @@ void MaterialTable::resize(int ntypes) {
 }
 
 void MaterialTable::check_type(int type) const {
-  if (ntypes_ == 0) throw ScriptError("materials can be set only after the box exists (create_box or read_data)");
+  if (ntypes_ == 0)
+    throw ScriptError("materials can be set only after the box exists (create_box or read_data)");
   if (type < 1 || type > ntypes_)
-    throw ScriptError("particle type " + std::to_string(type) + " is out of range 1.." + std::to_string(ntypes_));
+    throw ScriptError("particle type " + std::to_string(type) + " is out of range 1.." +
+                      std::to_string(ntypes_));
 }
 
 void MaterialTable::set_youngs(int type, double value) {

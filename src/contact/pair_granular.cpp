@@ -1,10 +1,10 @@
-#include "core/parallel.h"
 #include "contact/pair_granular.h"
 
 #include <cmath>
 #include <numbers>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 
 namespace talus {
@@ -34,23 +34,25 @@ void PairGranular::setup(const MaterialTable& materials) {
   const bool rolling = settings_.rolling != RollingModel::None;
   materials.check_complete(rolling, settings_.rolling == RollingModel::ElasticPlastic);
   if (settings_.normal == NormalModel::Hooke && !(settings_.characteristic_velocity > 0.0))
-    throw ScriptError("the Hooke model needs a characteristic velocity > 0 (pair_style hooke/history velocity V, or "
-                      "fix property/global characteristicVelocity scalar V)");
+    throw ScriptError(
+        "the Hooke model needs a characteristic velocity > 0 (pair_style hooke/history velocity V, or "
+        "fix property/global characteristicVelocity scalar V)");
   ntypes_ = materials.ntypes();
   table_.assign(static_cast<std::size_t>(ntypes_ * ntypes_), PairCoefficients{});
   for (int i = 1; i <= ntypes_; ++i)
     for (int j = 1; j <= ntypes_; ++j)
-      table_[static_cast<std::size_t>((i - 1) * ntypes_ + (j - 1))] = make_pair_coefficients(
-          materials.youngs(i), materials.poisson(i), materials.youngs(j), materials.poisson(j),
-          materials.restitution(i, j), materials.friction(i, j), materials.rolling_friction(i, j),
-          materials.rolling_damping(i, j));
+      table_[static_cast<std::size_t>((i - 1) * ntypes_ + (j - 1))] =
+          make_pair_coefficients(materials.youngs(i), materials.poisson(i), materials.youngs(j),
+                                 materials.poisson(j), materials.restitution(i, j), materials.friction(i, j),
+                                 materials.rolling_friction(i, j), materials.rolling_damping(i, j));
 }
 
-PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials, int type_i, int type_w) const {
-  return make_pair_coefficients(materials.youngs(type_i), materials.poisson(type_i), materials.youngs(type_w),
-                                materials.poisson(type_w), materials.restitution(type_i, type_w),
-                                materials.friction(type_i, type_w), materials.rolling_friction(type_i, type_w),
-                                materials.rolling_damping(type_i, type_w));
+PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials, int type_i,
+                                                 int type_w) const {
+  return make_pair_coefficients(
+      materials.youngs(type_i), materials.poisson(type_i), materials.youngs(type_w),
+      materials.poisson(type_w), materials.restitution(type_i, type_w), materials.friction(type_i, type_w),
+      materials.rolling_friction(type_i, type_w), materials.rolling_damping(type_i, type_w));
 }
 
 namespace {
@@ -76,6 +78,10 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
     const double ri = P.radius[i];
     const double inv_i = P.frozen[i] ? 0.0 : P.inv_mass[i];
     const int type_i = P.type[i];
+    // Loaded once per row: the stores below (history, pair forces) could alias them otherwise.
+    const Vec3 vi = P.v[i];
+    const Vec3 wi = P.omega[i];
+    const Vec3 spin_i = ri * wi;
     for (std::uint32_t p = list.row_offset[i]; p < list.row_offset[i + 1]; ++p) {
       const std::uint32_t j = list.second[p];
       const Vec3 del = domain.minimum_image(xi - P.x[j]);
@@ -107,13 +113,13 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       } else {
         s.rolling_inertia = 0.0;
       }
-      s.v_rel = P.v[i] - P.v[j];
-      s.w_sum = ri * P.omega[i] + P.radius[j] * P.omega[j];
-      s.w_rel = P.omega[i] - P.omega[j];
+      s.v_rel = vi - P.v[j];
+      s.w_sum = spin_i + P.radius[j] * P.omega[j];
+      if constexpr (Rolling != RollingModel::None) s.w_rel = wi - P.omega[j];
       Vec3 no_rolling_history;
       Vec3& roll = Rolling == RollingModel::ElasticPlastic ? list.roll[p] : no_rolling_history;
-      const ContactResult result =
-          evaluate_contact<Normal, Rolling>(s, pair.coefficients(type_i, P.type[j]), v_char, dt, list.shear[p], roll);
+      const ContactResult result = evaluate_contact<Normal, Rolling>(s, pair.coefficients(type_i, P.type[j]),
+                                                                     v_char, dt, list.shear[p], roll);
       force_i += result.force;
       torque_i += ri * result.lever;
       if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
@@ -154,7 +160,9 @@ RollingModel parse_rolling(const std::string& word) {
   if (word == "cdt") return RollingModel::ConstantTorque;
   if (word == "epsd") return RollingModel::ElasticPlastic;
   if (word == "off") return RollingModel::None;
-  throw ScriptError("rolling friction model must be cdt, epsd or off (epsd2 and epsd3 are not offered), got '" + word + "'");
+  throw ScriptError(
+      "rolling friction model must be cdt, epsd or off (epsd2 and epsd3 are not offered), got '" + word +
+      "'");
 }
 
 /// LIGGGHTS form: gran model hertz|hooke tangential history [rolling_friction cdt|epsd|off]
@@ -163,8 +171,8 @@ std::unique_ptr<PairGranular> make_gran(Arguments& args) {
   ContactSettings settings;
   bool have_model = false;
   while (!args.done()) {
-    const std::string keyword =
-        args.keyword("pair_style gran keyword", {"model", "tangential", "rolling_friction", "cohesion", "surface"});
+    const std::string keyword = args.keyword(
+        "pair_style gran keyword", {"model", "tangential", "rolling_friction", "cohesion", "surface"});
     if (keyword == "model") {
       const std::string model = args.keyword("model", {"hertz", "hooke"});
       settings.normal = model == "hertz" ? NormalModel::Hertz : NormalModel::Hooke;
@@ -201,8 +209,10 @@ std::unique_ptr<PairGranular> make_native(Arguments& args, NormalModel normal, c
 }  // namespace
 
 void PairGranular::compute(Simulation& sim) const {
-  if (settings_.normal == NormalModel::Hertz) dispatch_rolling<NormalModel::Hertz>(sim, *this);
-  else dispatch_rolling<NormalModel::Hooke>(sim, *this);
+  if (settings_.normal == NormalModel::Hertz)
+    dispatch_rolling<NormalModel::Hertz>(sim, *this);
+  else
+    dispatch_rolling<NormalModel::Hooke>(sim, *this);
 }
 
 double PairGranular::elastic_energy(const Simulation& sim) const {
@@ -222,10 +232,13 @@ double PairGranular::elastic_energy(const Simulation& sim) const {
       energy += 8.0 / 15.0 * c.y_star * std::sqrt(r_eff) * std::pow(delta, 2.5);
       kt = 8.0 * c.g_star * std::sqrt(r_eff * delta);
     } else {
-      const double m_eff = P.frozen[i] ? P.mass[j] : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
+      const double m_eff = P.frozen[i]
+                               ? P.mass[j]
+                               : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
       const double v2 = settings_.characteristic_velocity * settings_.characteristic_velocity;
       const double root_r = std::sqrt(r_eff);
-      const double kn = 16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
+      const double kn =
+          16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
       energy += 0.5 * kn * delta * delta;
       kt = kn;
     }
@@ -237,8 +250,10 @@ double PairGranular::elastic_energy(const Simulation& sim) const {
 PairRegistry make_pair_registry() {
   PairRegistry registry("pair style");
   registry.add("gran", make_gran);
-  registry.add("hertz/history", [](Arguments& args) { return make_native(args, NormalModel::Hertz, "hertz/history"); });
-  registry.add("hooke/history", [](Arguments& args) { return make_native(args, NormalModel::Hooke, "hooke/history"); });
+  registry.add("hertz/history",
+               [](Arguments& args) { return make_native(args, NormalModel::Hertz, "hertz/history"); });
+  registry.add("hooke/history",
+               [](Arguments& args) { return make_native(args, NormalModel::Hooke, "hooke/history"); });
   return registry;
 }
 

@@ -32,7 +32,8 @@ class PairGranular {
     return table_[static_cast<std::size_t>((type_i - 1) * ntypes_ + (type_j - 1))];
   }
   /// The constants for a particle of type_i against a wall of type_w (same law).
-  [[nodiscard]] PairCoefficients wall_coefficients(const MaterialTable& materials, int type_i, int type_w) const;
+  [[nodiscard]] PairCoefficients wall_coefficients(const MaterialTable& materials, int type_i,
+                                                   int type_w) const;
 
   /// Adds all particle-particle contact forces and torques to sim.particles.f / torque.
   void compute(Simulation& sim) const;

@@ -8,7 +8,9 @@ namespace talus {
 
 Output::Output() : screen_(&std::cout) {}
 
-Output::~Output() { flush(); }
+Output::~Output() {
+  flush();
+}
 
 void Output::set_screen(const std::string& path) {
   screen_file_.reset();

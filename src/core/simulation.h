@@ -50,15 +50,16 @@ struct Simulation {
   ThermoSettings thermo;
   std::vector<std::unique_ptr<Dump>> dumps;
 
-  double dt = 1.0e-8;   ///< s (LAMMPS default for SI units)
+  double dt = 1.0e-8;  ///< s (LAMMPS default for SI units)
   long long step = 0;
-  double time = 0.0;    ///< s, advanced by dt each step (changing dt keeps the elapsed time)
+  double time = 0.0;  ///< s, advanced by dt each step (changing dt keeps the elapsed time)
   /// True when f and torque hold the forces of the current state (after a run step). Any
   /// command that may change the state clears it, so the next run recomputes them; a run that
   /// continues the previous one does not, which keeps `run N; run M` identical to `run N+M`.
   bool forces_current = false;
   long long lost = 0;
-  long long last_sort_step = -1;  ///< step of the last spatial sort of the particles   ///< particles deleted after leaving the box (thermo_modify lost ignore)
+  long long last_sort_step = -1;  ///< step of the last spatial sort of the particles   ///< particles deleted
+                                  ///< after leaving the box (thermo_modify lost ignore)
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "core/error.h"
+#include <string>
 
 namespace talus {
 
@@ -16,8 +17,7 @@ std::optional<double> parse_double(std::string_view text) {
   std::string copy(text);
   // strtod accepts leading white space and hex floats; LAMMPS-style numbers never have either.
   const char first = copy.front();
-  if (!(std::isdigit(static_cast<unsigned char>(first)) || first == '-' || first == '+' ||
-        first == '.'))
+  if (!(std::isdigit(static_cast<unsigned char>(first)) || first == '-' || first == '+' || first == '.'))
     return std::nullopt;
   if (copy.find_first_of("xXpP") != std::string::npos) return std::nullopt;
   char* end = nullptr;
@@ -32,8 +32,7 @@ std::optional<long long> parse_integer(std::string_view text) {
   if (text.empty() || text.size() > 40) return std::nullopt;
   std::string copy(text);
   const char first = copy.front();
-  if (!(std::isdigit(static_cast<unsigned char>(first)) || first == '-' || first == '+'))
-    return std::nullopt;
+  if (!(std::isdigit(static_cast<unsigned char>(first)) || first == '-' || first == '+')) return std::nullopt;
   char* end = nullptr;
   errno = 0;
   const long long value = std::strtoll(copy.c_str(), &end, 10);
@@ -116,8 +115,7 @@ std::string format_number(std::string_view format, double value) {
     const std::size_t at = integer_spec.find_last_of("di");
     integer_spec.replace(at, 1, "lld");
     if (!std::isfinite(value) || std::fabs(value) > 9.2e18)
-      throw ScriptError("format '" + spec + "': value " + format_default(value) +
-                        " does not fit an integer");
+      throw ScriptError("format '" + spec + "': value " + format_default(value) + " does not fit an integer");
     written = std::snprintf(buffer.data(), buffer.size(), integer_spec.c_str(),
                             static_cast<long long>(std::llround(value)));
   } else {
@@ -125,6 +123,33 @@ std::string format_number(std::string_view format, double value) {
   }
   if (written < 0) throw ScriptError("format '" + spec + "' failed");
   return std::string(buffer.data(), std::min<std::size_t>(written, buffer.size() - 1));
+}
+
+std::pair<long long, long long> parse_range(const std::string& text, long long lo, long long hi,
+                                            const std::string& what) {
+  auto number = [&](const std::string& part) {
+    const auto value = parse_integer(part);
+    if (!value) throw ScriptError(what + " must be an integer or a range N:M, got '" + text + "'");
+    return *value;
+  };
+  if (text.empty()) throw ScriptError(what + " must not be empty");
+  if (text == "*") return {lo, hi};
+  std::pair<long long, long long> range;
+  const auto colon = text.find(':');
+  const auto star = text.find('*');
+  if (colon != std::string::npos)
+    range = {number(text.substr(0, colon)), number(text.substr(colon + 1))};
+  else if (star == 0)
+    range = {lo, number(text.substr(1))};
+  else if (star == text.size() - 1)
+    range = {number(text.substr(0, star)), hi};
+  else if (star != std::string::npos)
+    range = {number(text.substr(0, star)), number(text.substr(star + 1))};
+  else
+    range = {number(text), number(text)};
+  if (range.second < range.first)
+    throw ScriptError(what + " range '" + text + "' is empty (end before start)");
+  return range;
 }
 
 std::string format_default(double value) {

@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace talus {
@@ -31,6 +32,12 @@ std::string join(std::span<const std::string> items, std::string_view separator)
 /// f, e, g, E, G (a double) or d, i (rounded to an integer), with optional flags, width and
 /// precision. Throws ScriptError for any other format (never passes it to printf unchecked).
 std::string format_number(std::string_view format, double value);
+
+/// Parses an index range as LAMMPS writes them, "N", "N:M", "N*M", "N*", "*N" or "*", into an
+/// inclusive [first, last] with "*" ends meaning `lo` and `hi`. `what` names the argument in
+/// errors (not an integer, empty, end before start).
+std::pair<long long, long long> parse_range(const std::string& text, long long lo, long long hi,
+                                            const std::string& what);
 
 /// The default text of a number substituted into a script: "%.15g".
 std::string format_default(double value);

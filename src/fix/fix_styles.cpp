@@ -2,8 +2,8 @@
 /// definition property/global. Walls are in fix_wall_gran.cpp.
 #include <cmath>
 
-#include "core/parallel.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 #include "fix/fix.h"
@@ -53,7 +53,8 @@ class FixNveSphere : public Fix {
   }
 };
 
-/// `fix ID group gravity MAGNITUDE vector X Y Z`: F += m g, with g = MAGNITUDE * (X,Y,Z)/|(X,Y,Z)|.
+/// `fix ID group gravity MAGNITUDE vector X Y Z`: F += m g, with g = MAGNITUDE * (X,Y,Z)/|(X,Y,Z)|
+/// (frozen particles are skipped: their forces are discarded anyway).
 class FixGravity : public Fix {
  public:
   explicit FixGravity(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
@@ -78,9 +79,11 @@ class FixGravity : public Fix {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
     for (std::ptrdiff_t i = 0; i < n; ++i)
-      if (p.mask[i] & bit) p.f[i] += p.mass[i] * acceleration_;
+      if ((p.mask[i] & bit) && !p.frozen[i]) p.f[i] += p.mass[i] * acceleration_;
   }
-  std::optional<double> scalar(const Simulation&) const override { return norm(acceleration_); }
+  std::optional<double> scalar(const Simulation&) const override {
+    return norm(acceleration_);
+  }
 
  private:
   double magnitude_;
@@ -127,7 +130,8 @@ class FixViscous : public Fix {
  public:
   explicit FixViscous(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
     gamma_ = c.args.number("viscous damping coefficient gamma");
-    if (gamma_ < 0.0) throw ScriptError("viscous damping coefficient must be >= 0, got " + format_default(gamma_));
+    if (gamma_ < 0.0)
+      throw ScriptError("viscous damping coefficient must be >= 0, got " + format_default(gamma_));
     c.args.finish();
   }
   const char* style() const override { return "viscous"; }
@@ -150,14 +154,16 @@ class FixPropertyGlobal : public Fix {
   explicit FixPropertyGlobal(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
     Simulation& sim = c.sim;
     name_ = c.args.word("property/global property name");
-    const std::string kind = c.args.keyword("property/global style", {"peratomtype", "peratomtypepair", "scalar"});
+    const std::string kind =
+        c.args.keyword("property/global style", {"peratomtype", "peratomtypepair", "scalar"});
     const int n = sim.materials.ntypes();
     if (n == 0) throw ScriptError("property/global needs the box first (create_box or read_data)");
     if (kind == "scalar") {
       const double value = c.args.number(name_);
       c.args.finish();
       if (name_ != "characteristicVelocity")
-        throw ScriptError("property/global scalar '" + name_ + "' is not used by Talus (known: characteristicVelocity)");
+        throw ScriptError("property/global scalar '" + name_ +
+                          "' is not used by Talus (known: characteristicVelocity)");
       if (!(value > 0.0)) throw ScriptError("characteristicVelocity must be > 0");
       sim.characteristic_velocity = value;
       return;
@@ -167,30 +173,39 @@ class FixPropertyGlobal : public Fix {
       for (int t = 1; t <= n; ++t) values.push_back(c.args.number(name_ + " of type " + std::to_string(t)));
       c.args.finish();
       for (int t = 1; t <= n; ++t) {
-        if (name_ == "youngsModulus") sim.materials.set_youngs(t, values[t - 1]);
-        else if (name_ == "poissonsRatio") sim.materials.set_poisson(t, values[t - 1]);
-        else throw ScriptError("property/global peratomtype '" + name_ +
-                               "' is not known (known: youngsModulus, poissonsRatio)");
+        if (name_ == "youngsModulus")
+          sim.materials.set_youngs(t, values[t - 1]);
+        else if (name_ == "poissonsRatio")
+          sim.materials.set_poisson(t, values[t - 1]);
+        else
+          throw ScriptError("property/global peratomtype '" + name_ +
+                            "' is not known (known: youngsModulus, poissonsRatio)");
       }
       return;
     }
     const long long count = c.args.integer(name_ + " matrix size");
     if (count != n)
-      throw ScriptError(name_ + " matrix size " + std::to_string(count) + " does not match the " + std::to_string(n) +
-                        " atom types of the box");
+      throw ScriptError(name_ + " matrix size " + std::to_string(count) + " does not match the " +
+                        std::to_string(n) + " atom types of the box");
     std::vector<double> values;
-    for (int k = 0; k < n * n; ++k) values.push_back(c.args.number(name_ + " entry " + std::to_string(k + 1)));
+    for (int k = 0; k < n * n; ++k)
+      values.push_back(c.args.number(name_ + " entry " + std::to_string(k + 1)));
     c.args.finish();
     for (int i = 1; i <= n; ++i) {
       for (int j = 1; j <= n; ++j) {
         const double v = values[(i - 1) * n + (j - 1)];
         if (v != values[(j - 1) * n + (i - 1)])
           throw ScriptError(name_ + " matrix must be symmetric (entries " + std::to_string(i) + "," +
-                            std::to_string(j) + " and " + std::to_string(j) + "," + std::to_string(i) + " differ)");
-        if (name_ == "coefficientRestitution") sim.materials.set_restitution(i, j, v);
-        else if (name_ == "coefficientFriction") sim.materials.set_friction(i, j, v);
-        else if (name_ == "coefficientRollingFriction") sim.materials.set_rolling_friction(i, j, v);
-        else if (name_ == "coefficientRollingViscousDamping") sim.materials.set_rolling_damping(i, j, v);
+                            std::to_string(j) + " and " + std::to_string(j) + "," + std::to_string(i) +
+                            " differ)");
+        if (name_ == "coefficientRestitution")
+          sim.materials.set_restitution(i, j, v);
+        else if (name_ == "coefficientFriction")
+          sim.materials.set_friction(i, j, v);
+        else if (name_ == "coefficientRollingFriction")
+          sim.materials.set_rolling_friction(i, j, v);
+        else if (name_ == "coefficientRollingViscousDamping")
+          sim.materials.set_rolling_damping(i, j, v);
         else
           throw ScriptError("property/global peratomtypepair '" + name_ +
                             "' is not known (known: coefficientRestitution, coefficientFriction, "

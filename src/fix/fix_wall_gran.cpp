@@ -1,4 +1,3 @@
-#include "core/parallel.h"
 #include "fix/fix_wall_gran.h"
 
 #include <cmath>
@@ -7,6 +6,7 @@
 #include "contact/contact_law.h"
 #include "contact/pair_granular.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 
@@ -20,9 +20,9 @@ class FixWallGran : public Fix {
   explicit FixWallGran(FixContext& c) : Fix(c.id, c.group, c.group_bit) {
     bool have_plane = false;
     while (!c.args.done()) {
-      const std::string keyword = c.args.keyword(
-          "wall/gran keyword", {"model", "tangential", "rolling_friction", "cohesion", "surface", "primitive", "type",
-                                "xplane", "yplane", "zplane"});
+      const std::string keyword =
+          c.args.keyword("wall/gran keyword", {"model", "tangential", "rolling_friction", "cohesion",
+                                               "surface", "primitive", "type", "xplane", "yplane", "zplane"});
       if (keyword == "model") {
         const std::string model = c.args.keyword("wall model", {"hertz", "hooke"});
         model_ = model == "hertz" ? NormalModel::Hertz : NormalModel::Hooke;
@@ -31,7 +31,7 @@ class FixWallGran : public Fix {
         c.args.keyword("wall tangential model (only history is offered)", {"history"});
       } else if (keyword == "rolling_friction") {
         const std::string rolling = c.args.keyword("wall rolling_friction model", {"cdt", "epsd", "off"});
-        rolling_ = rolling == "cdt" ? RollingModel::ConstantTorque
+        rolling_ = rolling == "cdt"   ? RollingModel::ConstantTorque
                    : rolling == "off" ? RollingModel::None
                                       : RollingModel::ElasticPlastic;
         have_rolling_ = true;
@@ -62,13 +62,15 @@ class FixWallGran : public Fix {
     if (!sim.pair) throw ScriptError("fix wall/gran needs a pair_style (its contact law) before the run");
     const ContactSettings& pair = sim.pair->settings();
     if (have_model_ && model_ != pair.normal)
-      throw ScriptError("fix " + id() + ": wall model differs from the pair style's; Talus uses one contact law per run");
+      throw ScriptError("fix " + id() +
+                        ": wall model differs from the pair style's; Talus uses one contact law per run");
     if (have_rolling_ && rolling_ != pair.rolling)
       throw ScriptError("fix " + id() + ": wall rolling_friction differs from the pair style's");
     settings_ = pair;
     const int ntypes = sim.materials.ntypes();
     coefficients_.clear();
-    for (int t = 1; t <= ntypes; ++t) coefficients_.push_back(sim.pair->wall_coefficients(sim.materials, t, wall_type_));
+    for (int t = 1; t <= ntypes; ++t)
+      coefficients_.push_back(sim.pair->wall_coefficients(sim.materials, t, wall_type_));
     reorder(sim);
   }
 
@@ -188,6 +190,8 @@ class FixWallGran : public Fix {
 
 }  // namespace
 
-std::unique_ptr<Fix> make_wall_gran(FixContext& context) { return std::make_unique<FixWallGran>(context); }
+std::unique_ptr<Fix> make_wall_gran(FixContext& context) {
+  return std::make_unique<FixWallGran>(context);
+}
 
 }  // namespace talus

@@ -1,4 +1,3 @@
-#include "core/parallel.h"
 #include "neighbor/neighbor_list.h"
 
 #include <algorithm>
@@ -7,6 +6,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/strings.h"
 
 namespace talus {
@@ -41,13 +41,15 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   for (std::size_t i = 0; i < n; ++i) {
     std::array<long long, 3> b{};
     for (int d = 0; d < 3; ++d)
-      b[d] = std::clamp(static_cast<long long>(std::floor((particles.x[i][d] - domain.lo[d]) / domain.length(d) * bins[d])),
-                        0LL, bins[d] - 1);
+      b[d] = std::clamp(
+          static_cast<long long>(std::floor((particles.x[i][d] - domain.lo[d]) / domain.length(d) * bins[d])),
+          0LL, bins[d] - 1);
     key[i] = static_cast<std::uint64_t>((b[2] * bins[1] + b[1]) * bins[0] + b[0]);
   }
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
   return order;
 }
 
@@ -93,8 +95,10 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     const double length = domain.length(d);
     if (domain.periodic[d] && n > 0 && length < 2.0 * cutoff)
       throw ScriptError("the periodic box length in " + std::string(1, char('x' + d)) + " (" +
-                        format_default(length) + " m) must be at least twice the largest contact distance "
-                        "d_max + skin = " + format_default(cutoff) + " m");
+                        format_default(length) +
+                        " m) must be at least twice the largest contact distance "
+                        "d_max + skin = " +
+                        format_default(cutoff) + " m");
     bins[d] = std::max(1, static_cast<int>(std::min(1.0e6, std::floor(length / std::max(cutoff, 1e-300)))));
     bin_size[d] = length / bins[d];
   }
@@ -122,15 +126,19 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   for (std::size_t b = 0; b < bin_count; ++b) bin_start[b + 1] += bin_start[b];
   {
     std::vector<std::uint32_t> fill(bin_start.begin(), bin_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) bin_particles[fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      bin_particles[fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
   }
 
   // Stencil offsets per dimension, without repeats when a periodic direction has < 3 bins.
   std::array<std::vector<int>, 3> offsets;
   for (int d = 0; d < 3; ++d) {
-    if (bins[d] == 1) offsets[d] = {0};
-    else if (bins[d] == 2 && domain.periodic[d]) offsets[d] = {0, 1};
-    else offsets[d] = {-1, 0, 1};
+    if (bins[d] == 1)
+      offsets[d] = {0};
+    else if (bins[d] == 2 && domain.periodic[d])
+      offsets[d] = {0, 1};
+    else
+      offsets[d] = {-1, 0, 1};
   }
 
   // 3. Pairs (id_i < id_j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
@@ -141,16 +149,22 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     const int b0[3] = {bin_coordinate(xi, 0), bin_coordinate(xi, 1), bin_coordinate(xi, 2)};
     for (int oz : offsets[2]) {
       int bz = b0[2] + oz;
-      if (domain.periodic[2]) bz = (bz + bins[2]) % bins[2];
-      else if (bz < 0 || bz >= bins[2]) continue;
+      if (domain.periodic[2])
+        bz = (bz + bins[2]) % bins[2];
+      else if (bz < 0 || bz >= bins[2])
+        continue;
       for (int oy : offsets[1]) {
         int by = b0[1] + oy;
-        if (domain.periodic[1]) by = (by + bins[1]) % bins[1];
-        else if (by < 0 || by >= bins[1]) continue;
+        if (domain.periodic[1])
+          by = (by + bins[1]) % bins[1];
+        else if (by < 0 || by >= bins[1])
+          continue;
         for (int ox : offsets[0]) {
           int bx = b0[0] + ox;
-          if (domain.periodic[0]) bx = (bx + bins[0]) % bins[0];
-          else if (bx < 0 || bx >= bins[0]) continue;
+          if (domain.periodic[0])
+            bx = (bx + bins[0]) % bins[0];
+          else if (bx < 0 || bx >= bins[0])
+            continue;
           const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
           for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
             const std::uint32_t j = bin_particles[k];
@@ -172,7 +186,8 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     while (start < first.size()) {
       std::size_t end = start;
       while (end < first.size() && first[end] == first[start]) ++end;
-      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start), second.begin() + static_cast<std::ptrdiff_t>(end),
+      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start),
+                second.begin() + static_cast<std::ptrdiff_t>(end),
                 [&](std::uint32_t a, std::uint32_t b) { return particles.id[a] < particles.id[b]; });
       start = end;
     }
@@ -218,8 +233,9 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     for (std::size_t p = 0; p < pairs; ++p) incidence[fill[second[p]]++] = static_cast<std::uint32_t>(p);
   }
   for (std::size_t k = 0; k < n; ++k)
-    std::sort(incidence.begin() + incidence_offset[k], incidence.begin() + incidence_offset[k + 1],
-              [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
+    std::sort(
+        incidence.begin() + incidence_offset[k], incidence.begin() + incidence_offset[k + 1],
+        [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
 
   x_at_build_ = particles.x;
   ids_at_build_ = particles.id;

@@ -19,7 +19,11 @@ struct Simulation;
 class Dump {
  public:
   Dump(std::string id, std::string group, unsigned group_bit, long long every, std::string file)
-      : id_(std::move(id)), group_(std::move(group)), group_bit_(group_bit), every_(every), file_(std::move(file)) {}
+      : id_(std::move(id)),
+        group_(std::move(group)),
+        group_bit_(group_bit),
+        every_(every),
+        file_(std::move(file)) {}
   virtual ~Dump() = default;
 
   [[nodiscard]] const std::string& id() const { return id_; }

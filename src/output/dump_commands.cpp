@@ -38,7 +38,8 @@ void register_dump_commands(Interpreter& interpreter) {
         if (args.done()) throw ScriptError("dump_modify needs a keyword");
         while (!args.done()) {
           const std::string keyword = args.word("dump_modify keyword");
-          if (keyword == "every") dump->set_every(args.integer_at_least("every", 1));
+          if (keyword == "every")
+            dump->set_every(args.integer_at_least("every", 1));
           else if (!dump->modify(keyword, args))
             throw ScriptError("dump_modify keyword '" + keyword + "' is not known for dump " + id +
                               " (known: every, precision)");

@@ -44,9 +44,9 @@ Field make_field(const std::string& name) {
   if (name == "diameter") return {name, false, [](P p, std::size_t i) { return 2.0 * p.radius[i]; }};
   if (name == "mass") return {name, false, [](P p, std::size_t i) { return p.mass[i]; }};
   if (name == "density") return {name, false, [](P p, std::size_t i) { return p.density[i]; }};
-  static const char* vectors[][4] = {{"x", "y", "z", "x"},          {"vx", "vy", "vz", "v"},
-                                     {"fx", "fy", "fz", "f"},        {"omegax", "omegay", "omegaz", "omega"},
-                                     {"wx", "wy", "wz", "omega"},    {"tqx", "tqy", "tqz", "torque"}};
+  static const char* vectors[][4] = {{"x", "y", "z", "x"},        {"vx", "vy", "vz", "v"},
+                                     {"fx", "fy", "fz", "f"},     {"omegax", "omegay", "omegaz", "omega"},
+                                     {"wx", "wy", "wz", "omega"}, {"tqx", "tqy", "tqz", "torque"}};
   for (const auto& row : vectors) {
     for (int d = 0; d < 3; ++d) {
       if (name != row[d]) continue;
@@ -58,9 +58,9 @@ Field make_field(const std::string& name) {
       return {name, false, vec(&ParticleStore::torque, d)};
     }
   }
-  static const std::vector<std::string> known{"id", "type", "radius", "diameter", "mass", "density", "x", "y", "z",
-                                              "vx", "vy", "vz", "fx", "fy", "fz", "omegax", "omegay", "omegaz",
-                                              "wx", "wy", "wz", "tqx", "tqy", "tqz"};
+  static const std::vector<std::string> known{
+      "id", "type", "radius", "diameter", "mass",   "density", "x",  "y",  "z",  "vx",  "vy",  "vz",
+      "fx", "fy",   "fz",     "omegax",   "omegay", "omegaz",  "wx", "wy", "wz", "tqx", "tqy", "tqz"};
   throw ScriptError(unknown_name_message("dump custom field", name, known));
 }
 
@@ -106,7 +106,8 @@ class DumpCustom : public Dump {
     *out << "\n";
     char buffer[128];
     for (int d = 0; d < 3; ++d) {
-      std::snprintf(buffer, sizeof buffer, "%.*g %.*g\n", precision_, sim.domain.lo[d], precision_, sim.domain.hi[d]);
+      std::snprintf(buffer, sizeof buffer, "%.*g %.*g\n", precision_, sim.domain.lo[d], precision_,
+                    sim.domain.hi[d]);
       *out << buffer;
     }
     *out << "ITEM: ATOMS";
@@ -118,8 +119,10 @@ class DumpCustom : public Dump {
       line.clear();
       for (std::size_t k = 0; k < fields_.size(); ++k) {
         const double v = fields_[k].value(p, i);
-        if (fields_[k].integer) std::snprintf(buffer, sizeof buffer, "%lld", static_cast<long long>(v));
-        else std::snprintf(buffer, sizeof buffer, "%.*g", precision_, v);
+        if (fields_[k].integer)
+          std::snprintf(buffer, sizeof buffer, "%lld", static_cast<long long>(v));
+        else
+          std::snprintf(buffer, sizeof buffer, "%.*g", precision_, v);
         if (k > 0) line += ' ';
         line += buffer;
       }
@@ -140,7 +143,8 @@ class DumpCustom : public Dump {
 
 DumpRegistry make_dump_registry() {
   DumpRegistry registry("dump style");
-  registry.add("custom", [](DumpContext& c) -> std::unique_ptr<Dump> { return std::make_unique<DumpCustom>(c); });
+  registry.add("custom",
+               [](DumpContext& c) -> std::unique_ptr<Dump> { return std::make_unique<DumpCustom>(c); });
   return registry;
 }
 

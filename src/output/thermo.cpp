@@ -58,15 +58,19 @@ double thermo_value(Interpreter& in, const std::string& keyword, const RunClock&
     const long long steps = sim.step - clock.last_output_step;
     return (clock.last_output > 0.0 && seconds > 0.0 && steps > 0) ? steps / seconds : 0.0;
   }
-  if (keyword == "ke") value = kinetic_energy(sim);
-  else if (keyword == "erot") value = rotational_energy(sim);
-  else return in.evaluator().evaluate(keyword);  // c_ID, v_name, f_ID and anything evaluable
+  if (keyword == "ke")
+    value = kinetic_energy(sim);
+  else if (keyword == "erot")
+    value = rotational_energy(sim);
+  else
+    return in.evaluator().evaluate(keyword);  // c_ID, v_name, f_ID and anything evaluable
   if (sim.thermo.normalize && atoms > 0.0) value /= atoms;
   return value;
 }
 
 void check_thermo_keywords(Interpreter& in, const std::vector<std::string>& keywords) {
-  static const std::vector<std::string> known{"step", "elapsed", "time", "dt", "atoms", "ke", "erot", "cpu", "spcpu"};
+  static const std::vector<std::string> known{"step", "elapsed", "time", "dt",   "atoms",
+                                              "ke",   "erot",    "cpu",  "spcpu"};
   for (const auto& keyword : keywords) {
     bool found = false;
     for (const auto& name : known) found = found || name == keyword;
@@ -93,8 +97,10 @@ void print_thermo_line(Interpreter& in, RunClock& clock) {
   for (const auto& keyword : in.simulation().thermo.keywords) {
     const double value = thermo_value(in, keyword, clock);
     char cell[64];
-    if (is_integer_keyword(keyword)) std::snprintf(cell, sizeof cell, "%10lld ", static_cast<long long>(value));
-    else std::snprintf(cell, sizeof cell, "%14.7g ", value);
+    if (is_integer_keyword(keyword))
+      std::snprintf(cell, sizeof cell, "%10lld ", static_cast<long long>(value));
+    else
+      std::snprintf(cell, sizeof cell, "%14.7g ", value);
     line += cell;
   }
   line.back() = '\n';
@@ -124,9 +130,12 @@ void register_thermo_commands(Interpreter& interpreter) {
     ThermoSettings& thermo = in.simulation().thermo;
     while (!args.done()) {
       const std::string keyword = args.keyword("thermo_modify keyword", {"lost", "norm", "flush"});
-      if (keyword == "lost") thermo.lost_ignore = args.keyword("lost", {"ignore", "error"}) == "ignore";
-      else if (keyword == "norm") thermo.normalize = args.yes_no("norm");
-      else thermo.flush = args.yes_no("flush");
+      if (keyword == "lost")
+        thermo.lost_ignore = args.keyword("lost", {"ignore", "error"}) == "ignore";
+      else if (keyword == "norm")
+        thermo.normalize = args.yes_no("norm");
+      else
+        thermo.flush = args.yes_no("flush");
     }
   });
   interpreter.on_clear([](Interpreter& in) {

@@ -14,9 +14,9 @@ struct Simulation;
 
 /// Timing of the current run, read by the cpu and spcpu keywords.
 struct RunClock {
-  double run_start = 0.0;         ///< wall clock seconds at the start of the run
-  double last_output = 0.0;       ///< wall clock seconds at the previous thermo line
-  long long last_output_step = 0; ///< step of the previous thermo line
+  double run_start = 0.0;          ///< wall clock seconds at the start of the run
+  double last_output = 0.0;        ///< wall clock seconds at the previous thermo line
+  long long last_output_step = 0;  ///< step of the previous thermo line
   long long run_start_step = 0;
 };
 

@@ -67,8 +67,10 @@ class OverlapGrid {
           int n[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
           bool valid = true;
           for (int d = 0; d < 3; ++d) {
-            if (domain_.periodic[d]) n[d] = (n[d] % bins_[d] + bins_[d]) % bins_[d];
-            else if (n[d] < 0 || n[d] >= bins_[d]) valid = false;
+            if (domain_.periodic[d])
+              n[d] = (n[d] % bins_[d] + bins_[d]) % bins_[d];
+            else if (n[d] < 0 || n[d] >= bins_[d])
+              valid = false;
           }
           if (!valid) continue;
           const auto it = cells_.find(pack(n));
@@ -128,7 +130,8 @@ double region_volume(const Region& region, const Domain& domain) {
   for (int k = 0; k < kSamples; ++k)
     for (int j = 0; j < kSamples; ++j)
       for (int i = 0; i < kSamples; ++i) {
-        const Vec3 x{b.lo.x + (i + 0.5) * (b.hi.x - b.lo.x) / kSamples, b.lo.y + (j + 0.5) * (b.hi.y - b.lo.y) / kSamples,
+        const Vec3 x{b.lo.x + (i + 0.5) * (b.hi.x - b.lo.x) / kSamples,
+                     b.lo.y + (j + 0.5) * (b.hi.y - b.lo.y) / kSamples,
                      b.lo.z + (k + 0.5) * (b.hi.z - b.lo.z) / kSamples};
         if (region.contains(x)) ++inside;
       }
@@ -146,8 +149,9 @@ DiameterDistribution read_distribution(Arguments& args) {
     dist.a = args.positive("gaussian mean diameter");
     dist.b = args.positive("gaussian standard deviation");
     if (dist.a - 3.0 * dist.b <= 0.0)
-      throw ScriptError("gaussian diameter: mean - 3 sigma must be > 0 (the distribution is truncated at 3 sigma), got " +
-                        format_default(dist.a - 3.0 * dist.b));
+      throw ScriptError(
+          "gaussian diameter: mean - 3 sigma must be > 0 (the distribution is truncated at 3 sigma), got " +
+          format_default(dist.a - 3.0 * dist.b));
   } else {
     dist.kind = DiameterDistribution::Kind::Uniform;
     dist.a = args.positive("uniform minimum diameter");
@@ -155,6 +159,16 @@ DiameterDistribution read_distribution(Arguments& args) {
     if (dist.b < dist.a) throw ScriptError("uniform diameter: DMAX must be >= DMIN");
   }
   return dist;
+}
+
+/// The smallest diameter a distribution can produce.
+double smallest_diameter(const DiameterDistribution& dist) {
+  switch (dist.kind) {
+    case DiameterDistribution::Kind::Constant: return dist.a;
+    case DiameterDistribution::Kind::Gaussian: return dist.a - 3.0 * dist.b;
+    case DiameterDistribution::Kind::Uniform: return dist.a;
+  }
+  return dist.a;
 }
 
 /// `create_particles TYPE random N SEED REGION [...]`, `create_particles TYPE pack REGION
@@ -165,7 +179,8 @@ void create_particles(Interpreter& in, Arguments& args) {
   sim.require_box("create_particles");
   const int type = static_cast<int>(args.integer_at_least("particle type", 1));
   if (type > sim.domain.ntypes)
-    throw ScriptError("particle type " + std::to_string(type) + " is out of range 1.." + std::to_string(sim.domain.ntypes));
+    throw ScriptError("particle type " + std::to_string(type) + " is out of range 1.." +
+                      std::to_string(sim.domain.ntypes));
   const std::string mode = args.keyword("create_particles mode", {"random", "pack", "lattice", "single"});
   long long count = 0;
   double fraction = 0.0;
@@ -184,29 +199,33 @@ void create_particles(Interpreter& in, Arguments& args) {
     region_id = args.word("region ID");
   }
   Vec3 single_position;
-  if (mode == "single")
-    single_position = Vec3{args.number("x"), args.number("y"), args.number("z")};
+  if (mode == "single") single_position = Vec3{args.number("x"), args.number("y"), args.number("z")};
   DiameterDistribution dist;
   dist.a = 1.0e-3;
   double density = 2500.0;
   long long attempts = 1000;
   while (!args.done()) {
     const std::string keyword = args.keyword("create_particles keyword", {"diameter", "density", "attempts"});
-    if (keyword == "diameter") dist = read_distribution(args);
-    else if (keyword == "density") density = args.positive("density");
-    else attempts = args.integer_at_least("attempts per particle", 1);
+    if (keyword == "diameter")
+      dist = read_distribution(args);
+    else if (keyword == "density")
+      density = args.positive("density");
+    else
+      attempts = args.integer_at_least("attempts per particle", 1);
   }
   if (mode == "single") {
     // One particle at a given point (as LAMMPS create_atoms single): an overlap is allowed,
     // with a warning, so that a contact can be set up on purpose.
-    if (dist.kind != DiameterDistribution::Kind::Constant) throw ScriptError("single needs a constant diameter");
+    if (dist.kind != DiameterDistribution::Kind::Constant)
+      throw ScriptError("single needs a constant diameter");
     const double r = 0.5 * dist.a;
     ParticleStore& particles = sim.particles;
     if (!sim.domain.inside(single_position)) throw ScriptError("single: the point lies outside the box");
     for (int d = 0; d < 3; ++d)
       if (!sim.domain.periodic[d] &&
           (single_position[d] - r < sim.domain.lo[d] || single_position[d] + r > sim.domain.hi[d]))
-        throw ScriptError(std::string("single: the particle crosses the fixed ") + char('x' + d) + " boundary");
+        throw ScriptError(std::string("single: the particle crosses the fixed ") + char('x' + d) +
+                          " boundary");
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double reach = r + particles.radius[i];
       if (norm2(sim.domain.minimum_image(single_position - particles.x[i])) < reach * reach) {
@@ -220,6 +239,8 @@ void create_particles(Interpreter& in, Arguments& args) {
     in.output().print("Created particle " + std::to_string(id) + " of type " + std::to_string(type) + "\n");
     return;
   }
+  if (in.safe_mode() && (count > 20000 || smallest_diameter(dist) < 1e-5))
+    throw ScriptError("more than 2e4 particles or diameters below 10 um are not allowed in safe mode");
   const auto region_it = sim.regions.find(region_id);
   if (region_it == sim.regions.end()) throw ScriptError("region '" + region_id + "' does not exist");
   const Region& region = *region_it->second;
@@ -255,7 +276,8 @@ void create_particles(Interpreter& in, Arguments& args) {
     for (long long k = 0; k < count; ++k) {
       if (!place_random(random, dist.sample(random)))
         throw ScriptError("placed only " + std::to_string(k) + " of " + std::to_string(count) +
-                          " particles without overlap in region '" + region_id + "' (" + std::to_string(attempts) +
+                          " particles without overlap in region '" + region_id + "' (" +
+                          std::to_string(attempts) +
                           " attempts each); use a larger region or fewer particles");
     }
   } else if (mode == "pack") {
@@ -268,15 +290,19 @@ void create_particles(Interpreter& in, Arguments& args) {
       const double d = dist.sample(random);
       diameters.push_back(d);
       volume += std::numbers::pi / 6.0 * d * d * d;
-      if (diameters.size() > 50'000'000) throw ScriptError("pack would create more than 5e7 particles");
+      if (diameters.size() > (in.safe_mode() ? 20'000u : 50'000'000u))
+        throw ScriptError("pack would create more than " +
+                          std::string(in.safe_mode() ? "2e4 (safe mode)" : "5e7") + " particles");
     }
     std::sort(diameters.begin(), diameters.end(), std::greater<>());
     double placed_volume = 0.0;
     for (std::size_t k = 0; k < diameters.size(); ++k) {
       if (!place_random(random, diameters[k]))
-        throw ScriptError("volume fraction " + format_default(fraction) + " cannot be reached in region '" + region_id +
-                          "' by random placement: reached " + format_default(placed_volume / (target / fraction)) +
-                          " after " + std::to_string(k) + " particles; random packing without overlap stops near 0.3, "
+        throw ScriptError("volume fraction " + format_default(fraction) + " cannot be reached in region '" +
+                          region_id + "' by random placement: reached " +
+                          format_default(placed_volume / (target / fraction)) + " after " +
+                          std::to_string(k) +
+                          " particles; random packing without overlap stops near 0.3, "
                           "so insert looser and let the particles settle under gravity");
       placed_volume += std::numbers::pi / 6.0 * diameters[k] * diameters[k] * diameters[k];
     }
@@ -291,6 +317,11 @@ void create_particles(Interpreter& in, Arguments& args) {
       if (bounds.hi[k] - bounds.lo[k] < bounds.hi[normal] - bounds.lo[normal]) normal = k;
     const int u = normal == 0 ? 1 : 0;
     const int w = normal == 2 ? 1 : 2;
+    const double sites =
+        (bounds.hi.x - bounds.lo.x) * (bounds.hi.y - bounds.lo.y) * (bounds.hi.z - bounds.lo.z) / (d * d * d);
+    if (sites > (in.safe_mode() ? 2e4 : 5e7))
+      throw ScriptError("lattice would create about " + format_default(std::round(sites)) +
+                        " particles, more than " + (in.safe_mode() ? "2e4 (safe mode)" : "5e7"));
     const double row = d * std::sqrt(3.0) / 2.0;
     const double layer = d * std::sqrt(2.0 / 3.0);
     const double r = 0.5 * d;
@@ -321,6 +352,8 @@ void create_particles(Interpreter& in, Arguments& args) {
 
 }  // namespace
 
-void register_create_particles(Interpreter& interpreter) { interpreter.add_command("create_particles", create_particles); }
+void register_create_particles(Interpreter& interpreter) {
+  interpreter.add_command("create_particles", create_particles);
+}
 
 }  // namespace talus

@@ -1,13 +1,14 @@
 /// \brief Commands that set up the box and the particles: atom_style, boundary, create_box,
 /// delete_particles (delete_atoms), group, set, and the LIGGGHTS settings that mean nothing in
 /// one shared-memory process (atom_modify, newton, communicate, hard_particles).
+#include "particles/particle_commands.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
 #include "core/simulation.h"
 #include "core/strings.h"
-#include "particles/particle_commands.h"
 #include "script/interpreter.h"
 
 namespace talus {
@@ -19,29 +20,11 @@ const Region& find_region(const Simulation& sim, const std::string& id) {
   return *it->second;
 }
 
-/// Parses "N", "N:M", "N*", "*N", "*" as an inclusive range within [lo, hi].
-std::pair<long long, long long> parse_range(const std::string& text, long long lo, long long hi, const std::string& what) {
-  auto number = [&](const std::string& part) {
-    const auto value = parse_integer(part);
-    if (!value) throw ScriptError(what + " must be an integer or a range N:M, got '" + text + "'");
-    return *value;
-  };
-  if (text.empty()) throw ScriptError(what + " must not be empty");
-  if (text == "*") return {lo, hi};
-  std::pair<long long, long long> range;
-  const auto colon = text.find(':');
-  if (colon != std::string::npos) range = {number(text.substr(0, colon)), number(text.substr(colon + 1))};
-  else if (text.back() == '*') range = {number(text.substr(0, text.size() - 1)), hi};
-  else if (text.front() == '*') range = {lo, number(text.substr(1))};
-  else range = {number(text), number(text)};
-  if (range.second < range.first) throw ScriptError(what + " range '" + text + "' is empty (end before start)");
-  return range;
-}
-
 void atom_style(Interpreter& in, Arguments& args) {
   const std::string style = args.word("atom style");
   if (style != "sphere" && style != "granular")
-    throw ScriptError("atom style '" + style + "' is not supported; Talus particles are spheres (atom_style sphere or granular)");
+    throw ScriptError("atom style '" + style +
+                      "' is not supported; Talus particles are spheres (atom_style sphere or granular)");
   args.finish();
   in.simulation().atom_style_set = true;
 }
@@ -51,11 +34,13 @@ void boundary(Interpreter& in, Arguments& args) {
   if (sim.domain.created) throw ScriptError("boundary must come before create_box or read_data");
   for (int d = 0; d < 3; ++d) {
     const std::string flag = args.word(std::string("boundary flag for ") + char('x' + d));
-    if (flag == "p") sim.domain.periodic[d] = true;
-    else if (flag == "f" || flag == "ff") sim.domain.periodic[d] = false;
+    if (flag == "p")
+      sim.domain.periodic[d] = true;
+    else if (flag == "f" || flag == "ff")
+      sim.domain.periodic[d] = false;
     else
-      throw ScriptError(std::string("boundary flag for ") + char('x' + d) + " must be p (periodic) or f (fixed), got '" +
-                        flag + "'");
+      throw ScriptError(std::string("boundary flag for ") + char('x' + d) +
+                        " must be p (periodic) or f (fixed), got '" + flag + "'");
   }
   args.finish();
 }
@@ -70,7 +55,8 @@ void create_box(Interpreter& in, Arguments& args) {
   const Bounds b = find_region(sim, region_id).bounds();
   for (int d = 0; d < 3; ++d)
     if (!std::isfinite(b.lo[d]) || !std::isfinite(b.hi[d]))
-      throw ScriptError("create_box needs a finite region (a block without INF), and '" + region_id + "' is not");
+      throw ScriptError("create_box needs a finite region (a block without INF), and '" + region_id +
+                        "' is not");
   set_box(sim, b.lo, b.hi, ntypes);
 }
 
@@ -93,7 +79,8 @@ void delete_particles(Interpreter& in, Arguments& args) {
   }
   const auto count = std::count(doomed.begin(), doomed.end(), true);
   p.remove_if(doomed);
-  in.output().print("Deleted " + std::to_string(count) + " particles, " + std::to_string(p.size()) + " remain\n");
+  in.output().print("Deleted " + std::to_string(count) + " particles, " + std::to_string(p.size()) +
+                    " remain\n");
 }
 
 /// `group ID type T...|region R|id I...|union G...|subtract G...|intersect G...|delete|clear`
@@ -101,13 +88,14 @@ void group(Interpreter& in, Arguments& args) {
   Simulation& sim = in.simulation();
   ParticleStore& p = sim.particles;
   const std::string id = args.word("group ID");
-  const std::string style =
-      args.keyword("group style", {"type", "region", "id", "union", "subtract", "intersect", "delete", "clear"});
+  const std::string style = args.keyword(
+      "group style", {"type", "region", "id", "union", "subtract", "intersect", "delete", "clear"});
   if (style == "delete") {
     args.finish();
     const unsigned bit = sim.groups.bit(id);
     for (const auto& fix : sim.fixes)
-      if (fix->group() == id) throw ScriptError("group '" + id + "' is used by fix " + fix->id() + "; unfix it first");
+      if (fix->group() == id)
+        throw ScriptError("group '" + id + "' is used by fix " + fix->id() + "; unfix it first");
     for (auto& mask : p.mask) mask &= ~bit;
     sim.groups.remove(id);
     return;
@@ -137,7 +125,8 @@ void group(Interpreter& in, Arguments& args) {
   } else {
     const std::vector<std::string> others = args.rest();
     if (others.empty() || (style == "subtract" && others.size() < 2))
-      throw ScriptError("group " + style + " needs " + (style == "subtract" ? "at least two groups" : "at least one group"));
+      throw ScriptError("group " + style + " needs " +
+                        (style == "subtract" ? "at least two groups" : "at least one group"));
     std::vector<unsigned> bits;
     for (const auto& other : others) bits.push_back(sim.groups.bit(other));
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -198,7 +187,8 @@ void set(Interpreter& in, Arguments& args) {
         if (chosen[i]) p.type[i] = static_cast<int>(t);
       continue;
     }
-    const double value = keyword == "diameter" || keyword == "density" ? args.positive(keyword) : args.number(keyword);
+    const double value =
+        keyword == "diameter" || keyword == "density" ? args.positive(keyword) : args.number(keyword);
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!chosen[i]) continue;
       if (keyword == "diameter") {

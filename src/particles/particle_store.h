@@ -36,18 +36,18 @@ class ParticleStore {
 
   // Per-particle fields, all of length size().
   std::vector<Id> id;
-  std::vector<int> type;           ///< 1-based material type
-  std::vector<unsigned> mask;      ///< group membership bits (bit 0: group all)
-  std::vector<double> radius;      ///< m
-  std::vector<double> density;     ///< kg/m^3
-  std::vector<double> mass;        ///< kg
-  std::vector<double> inv_mass;    ///< 1/kg
-  std::vector<double> inv_inertia; ///< 1/(kg m^2), I = 2/5 m r^2
-  std::vector<Vec3> x;             ///< position, m
-  std::vector<Vec3> v;             ///< velocity, m/s
-  std::vector<Vec3> omega;         ///< angular velocity, rad/s
-  std::vector<Vec3> f;             ///< force, N
-  std::vector<Vec3> torque;        ///< torque, N m
+  std::vector<int> type;             ///< 1-based material type
+  std::vector<unsigned> mask;        ///< group membership bits (bit 0: group all)
+  std::vector<double> radius;        ///< m
+  std::vector<double> density;       ///< kg/m^3
+  std::vector<double> mass;          ///< kg
+  std::vector<double> inv_mass;      ///< 1/kg
+  std::vector<double> inv_inertia;   ///< 1/(kg m^2), I = 2/5 m r^2
+  std::vector<Vec3> x;               ///< position, m
+  std::vector<Vec3> v;               ///< velocity, m/s
+  std::vector<Vec3> omega;           ///< angular velocity, rad/s
+  std::vector<Vec3> f;               ///< force, N
+  std::vector<Vec3> torque;          ///< torque, N m
   std::vector<std::uint8_t> frozen;  ///< 1: never moves, infinite mass in contacts (fix freeze)
 
  private:

@@ -31,7 +31,9 @@ class Region {
   [[nodiscard]] virtual Bounds shape_bounds() const = 0;
 
   /// Signed distance to the region after `side`: negative in the region.
-  [[nodiscard]] double distance(const Vec3& p) const { return outside_ ? -shape_distance(p) : shape_distance(p); }
+  [[nodiscard]] double distance(const Vec3& p) const {
+    return outside_ ? -shape_distance(p) : shape_distance(p);
+  }
   [[nodiscard]] bool contains(const Vec3& p) const { return distance(p) <= 0.0; }
   /// True when a sphere of radius r centred at p lies wholly in the region.
   [[nodiscard]] bool contains_sphere(const Vec3& p, double r) const { return distance(p) <= -r; }

@@ -36,8 +36,10 @@ void register_region_commands(Interpreter& interpreter) {
     Arguments keywords("region", keyword_words);
     while (!keywords.done()) {
       const std::string keyword = keywords.keyword("region keyword", {"side", "units"});
-      if (keyword == "side") region->set_outside(keywords.keyword("side", {"in", "out"}) == "out");
-      else keywords.keyword("units (Talus regions are always in box units)", {"box"});
+      if (keyword == "side")
+        region->set_outside(keywords.keyword("side", {"in", "out"}) == "out");
+      else
+        keywords.keyword("units (Talus regions are always in box units)", {"box"});
     }
     sim.regions[id] = std::move(region);
   });

@@ -172,7 +172,8 @@ std::unique_ptr<Region> make_compound(Arguments& args, const Simulation& sim, bo
   for (long long k = 0; k < count; ++k) {
     const std::string id = args.word(style + " region ID " + std::to_string(k + 1));
     const auto it = sim.regions.find(id);
-    if (it == sim.regions.end()) throw ScriptError(style + " refers to region '" + id + "', which does not exist");
+    if (it == sim.regions.end())
+      throw ScriptError(style + " refers to region '" + id + "', which does not exist");
     parts.push_back(it->second);
   }
   return std::make_unique<CompoundRegion>(std::move(parts), is_union);
@@ -185,8 +186,10 @@ RegionRegistry make_region_registry() {
   registry.add("block", make_block);
   registry.add("sphere", make_sphere);
   registry.add("cylinder", make_cylinder);
-  registry.add("union", [](Arguments& args, const Simulation& sim) { return make_compound(args, sim, true); });
-  registry.add("intersect", [](Arguments& args, const Simulation& sim) { return make_compound(args, sim, false); });
+  registry.add("union",
+               [](Arguments& args, const Simulation& sim) { return make_compound(args, sim, true); });
+  registry.add("intersect",
+               [](Arguments& args, const Simulation& sim) { return make_compound(args, sim, false); });
   return registry;
 }
 

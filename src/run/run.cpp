@@ -1,4 +1,3 @@
-#include "core/parallel.h"
 #include "run/run.h"
 
 #include <unistd.h>
@@ -9,6 +8,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 #include "output/thermo.h"
@@ -48,9 +48,10 @@ void report_time_steps(Interpreter& in) {
   const double y_star = sim.pair->coefficients(type, type).y_star;
   const double t_hertz = hertz_time(0.5 * p.mass[smallest], 0.5 * p.radius[smallest], y_star, speed);
   char line[256];
-  std::snprintf(line, sizeof line,
-                "Time steps: dt = %g s, Rayleigh time %g s (dt = %.1f %%), Hertz time %g s at %g m/s (dt = %.1f %%)\n",
-                sim.dt, t_rayleigh, 100.0 * sim.dt / t_rayleigh, t_hertz, speed, 100.0 * sim.dt / t_hertz);
+  std::snprintf(
+      line, sizeof line,
+      "Time steps: dt = %g s, Rayleigh time %g s (dt = %.1f %%), Hertz time %g s at %g m/s (dt = %.1f %%)\n",
+      sim.dt, t_rayleigh, 100.0 * sim.dt / t_rayleigh, t_hertz, speed, 100.0 * sim.dt / t_hertz);
   in.output().print(line);
   if (sim.dt > 0.2 * t_rayleigh)
     in.output().warning("time step " + format_default(sim.dt) + " s exceeds 20 % of the Rayleigh time " +
@@ -107,14 +108,15 @@ bool check_particles(Simulation& sim) {
     const Vec3& x = p.x[i];
     if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !std::isfinite(p.v[i].x) ||
         !std::isfinite(p.v[i].y) || !std::isfinite(p.v[i].z))
-      throw ScriptError("particle " + std::to_string(p.id[i]) + " has a non-finite position or velocity at step " +
-                        std::to_string(sim.step) + " (is the time step too large?)");
+      throw ScriptError("particle " + std::to_string(p.id[i]) +
+                        " has a non-finite position or velocity at step " + std::to_string(sim.step) +
+                        " (is the time step too large?)");
     for (int d = 0; d < 3; ++d) {
       if (sim.domain.periodic[d] || (x[d] >= sim.domain.lo[d] && x[d] <= sim.domain.hi[d])) continue;
       if (!sim.thermo.lost_ignore)
         throw ScriptError("particle " + std::to_string(p.id[i]) + " left the box through the " +
-                          std::string(1, char('x' + d)) + " boundary (" + std::string(1, char('x' + d)) + " = " +
-                          format_default(x[d]) + " m) at step " + std::to_string(sim.step) +
+                          std::string(1, char('x' + d)) + " boundary (" + std::string(1, char('x' + d)) +
+                          " = " + format_default(x[d]) + " m) at step " + std::to_string(sim.step) +
                           "; thermo_modify lost ignore deletes lost particles instead");
       if (lost.empty()) lost.assign(p.size(), false);
       lost[i] = true;
@@ -142,7 +144,8 @@ class Progress {
     const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
     const Simulation& sim = in_.simulation();
     char line[256];
-    std::snprintf(line, sizeof line, "progress: step %lld (%lld/%lld, %3.0f%%), t = %.6g s, %.3g particle-steps/s, ETA %d:%02d",
+    std::snprintf(line, sizeof line,
+                  "progress: step %lld (%lld/%lld, %3.0f%%), t = %.6g s, %.3g particle-steps/s, ETA %d:%02d",
                   sim.step, done, total_, 100.0 * done / total_, sim.time, rate * sim.particles.size(),
                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
     if (log_line) {
@@ -183,7 +186,8 @@ void setup_run(Interpreter& in) {
   for (auto& fix : sim.fixes) fix->setup(sim);
   bool integrated = false;
   for (auto& fix : sim.fixes) integrated = integrated || fix->integrates();
-  if (!integrated && sim.particles.size() > 0) in.output().warning("no fix integrates the particles (fix nve/sphere)");
+  if (!integrated && sim.particles.size() > 0)
+    in.output().warning("no fix integrates the particles (fix nve/sphere)");
   for (auto& x : sim.particles.x) sim.domain.wrap(x);
   sort_particles(sim);
   sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin, uses_rolling(sim));
@@ -193,6 +197,8 @@ void setup_run(Interpreter& in) {
 }  // namespace
 
 void run_steps(Interpreter& in, long long steps) {
+  if (in.safe_mode() && steps * static_cast<long long>(in.simulation().particles.size() + 1) > 2'000'000)
+    throw ScriptError("runs longer than 2e6 particle-steps are not allowed in safe mode");
   setup_run(in);
   Simulation& sim = in.simulation();
   if (!sim.forces_current) {
@@ -241,7 +247,8 @@ void run_steps(Interpreter& in, long long steps) {
     }
     compute_forces(sim);
     for (auto& fix : sim.fixes) fix->final_integrate(sim);
-    if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in, clock);
+    if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps)
+      print_thermo_line(in, clock);
     for (auto& dump : sim.dumps) dump->maybe_write(sim);
     progress.update(k);
   }
@@ -249,12 +256,15 @@ void run_steps(Interpreter& in, long long steps) {
   sim.forces_current = true;
   const double seconds = wall_seconds() - run_start;
   char line[256];
-  std::snprintf(line, sizeof line,
-                "Loop time of %g on 1 procs for %lld steps with %zu atoms (%.4g particle-steps/s, %lld neighbour "
-                "builds, %zu pairs, %zu contacts)\n",
-                seconds, sim.step - first_step, sim.particles.size(),
-                seconds > 0 ? static_cast<double>(sim.particles.size()) * static_cast<double>(sim.step - first_step) / seconds : 0.0,
-                sim.neighbors.builds() - builds_before, sim.neighbors.pair_count(), sim.neighbors.touching_count());
+  std::snprintf(
+      line, sizeof line,
+      "Loop time of %g on 1 procs for %lld steps with %zu atoms (%.4g particle-steps/s, %lld neighbour "
+      "builds, %zu pairs, %zu contacts)\n",
+      seconds, sim.step - first_step, sim.particles.size(),
+      seconds > 0
+          ? static_cast<double>(sim.particles.size()) * static_cast<double>(sim.step - first_step) / seconds
+          : 0.0,
+      sim.neighbors.builds() - builds_before, sim.neighbors.pair_count(), sim.neighbors.touching_count());
   in.output().print(line);
   if (sim.lost > 0) in.output().print("Lost particles so far: " + std::to_string(sim.lost) + "\n");
 }
@@ -264,40 +274,44 @@ void register_run_commands(Interpreter& interpreter) {
     in.simulation().dt = args.positive("time step");
     args.finish();
   });
-  interpreter.add_command("run", [](Interpreter& in, Arguments& args) {
-    long long steps = args.integer_at_least("number of steps", 0);
-    bool upto = false;
-    long long every = 0;
-    std::vector<std::string> commands;
-    while (!args.done()) {
-      const std::string keyword = args.keyword("run keyword", {"upto", "every"});
-      if (keyword == "upto") {
-        upto = true;
-      } else {
-        every = args.integer_at_least("run every M", 1);
-        commands = args.rest();
-      }
-    }
-    Simulation& sim = in.simulation();
-    if (upto) {
-      if (steps < sim.step)
-        throw ScriptError("run upto " + std::to_string(steps) + " is before the current step " + std::to_string(sim.step));
-      steps -= sim.step;
-    }
-    if (every == 0) {
-      run_steps(in, steps);
-      return;
-    }
-    for (long long done = 0; done < steps;) {
-      const long long chunk = std::min(every, steps - done);
-      run_steps(in, chunk);
-      done += chunk;
-      for (const auto& command : commands) {
-        if (command == "NULL") continue;
-        in.execute(command);
-      }
-    }
-  }, Interpreter::Effect::KeepsState);
+  interpreter.add_command(
+      "run",
+      [](Interpreter& in, Arguments& args) {
+        long long steps = args.integer_at_least("number of steps", 0);
+        bool upto = false;
+        long long every = 0;
+        std::vector<std::string> commands;
+        while (!args.done()) {
+          const std::string keyword = args.keyword("run keyword", {"upto", "every"});
+          if (keyword == "upto") {
+            upto = true;
+          } else {
+            every = args.integer_at_least("run every M", 1);
+            commands = args.rest();
+          }
+        }
+        Simulation& sim = in.simulation();
+        if (upto) {
+          if (steps < sim.step)
+            throw ScriptError("run upto " + std::to_string(steps) + " is before the current step " +
+                              std::to_string(sim.step));
+          steps -= sim.step;
+        }
+        if (every == 0) {
+          run_steps(in, steps);
+          return;
+        }
+        for (long long done = 0; done < steps;) {
+          const long long chunk = std::min(every, steps - done);
+          run_steps(in, chunk);
+          done += chunk;
+          for (const auto& command : commands) {
+            if (command == "NULL") continue;
+            in.execute(command);
+          }
+        }
+      },
+      Interpreter::Effect::KeepsState);
 }
 
 }  // namespace talus

@@ -21,16 +21,15 @@ std::string Arguments::word(const std::string& what) {
 double Arguments::number(const std::string& what) {
   const std::string text = word(what);
   const auto value = parse_double(text);
-  if (!value || !std::isfinite(*value))
-    throw ScriptError(what + " must be a number, got '" + text + "'");
+  if (!value || !std::isfinite(*value)) throw ScriptError(what + " must be a number, got '" + text + "'");
   return *value;
 }
 
 double Arguments::number_in(const std::string& what, double low, double high) {
   const double value = number(what);
   if (value < low || value > high)
-    throw ScriptError(what + " must be in [" + format_default(low) + ", " + format_default(high) +
-                      "], got " + format_default(value));
+    throw ScriptError(what + " must be in [" + format_default(low) + ", " + format_default(high) + "], got " +
+                      format_default(value));
   return value;
 }
 

@@ -113,7 +113,8 @@ void shell_command(Interpreter& in, Arguments& args) {
     in.output().flush();
     const int raw = std::system(line.c_str());
     const int status = raw != -1 && WIFEXITED(raw) ? WEXITSTATUS(raw) : raw;
-    if (status != 0) in.output().warning("shell command '" + line + "' exited with status " + std::to_string(status));
+    if (status != 0)
+      in.output().warning("shell command '" + line + "' exited with status " + std::to_string(status));
   }
 }
 
@@ -121,59 +122,82 @@ void shell_command(Interpreter& in, Arguments& args) {
 
 void register_script_commands(Interpreter& interpreter) {
   constexpr auto kKeeps = Interpreter::Effect::KeepsState;
-  interpreter.add_command("variable", [](Interpreter& in, Arguments& args) { in.variables().define(args.rest()); }, kKeeps);
-  interpreter.add_command("next", [](Interpreter& in, Arguments& args) {
-    if (in.variables().next(args.rest())) in.set_skip_next_jump();
-  }, kKeeps);
-  interpreter.add_command("jump", [](Interpreter& in, Arguments& args) {
-    const std::string file = args.word("file (or SELF)");
-    const std::string label = args.done() ? std::string() : args.word("label");
-    args.finish();
-    in.jump(file, label);
-  }, kKeeps);
-  interpreter.add_command("label", [](Interpreter&, Arguments& args) {
-    args.word("label name");
-    args.finish();
-  }, kKeeps);
+  interpreter.add_command(
+      "variable", [](Interpreter& in, Arguments& args) { in.variables().define(args.rest()); }, kKeeps);
+  interpreter.add_command(
+      "next",
+      [](Interpreter& in, Arguments& args) {
+        if (in.variables().next(args.rest())) in.set_skip_next_jump();
+      },
+      kKeeps);
+  interpreter.add_command(
+      "jump",
+      [](Interpreter& in, Arguments& args) {
+        const std::string file = args.word("file (or SELF)");
+        const std::string label = args.done() ? std::string() : args.word("label");
+        args.finish();
+        in.jump(file, label);
+      },
+      kKeeps);
+  interpreter.add_command(
+      "label",
+      [](Interpreter&, Arguments& args) {
+        args.word("label name");
+        args.finish();
+      },
+      kKeeps);
   interpreter.add_command("if", if_command, kKeeps);
-  interpreter.add_command("include", [](Interpreter& in, Arguments& args) {
-    const std::string file = args.word("file name");
-    args.finish();
-    in.include(file);
-  }, kKeeps);
+  interpreter.add_command(
+      "include",
+      [](Interpreter& in, Arguments& args) {
+        const std::string file = args.word("file name");
+        args.finish();
+        in.include(file);
+      },
+      kKeeps);
   interpreter.add_command("print", print_command, kKeeps);
-  interpreter.add_command("log", [](Interpreter& in, Arguments& args) {
-    const std::string file = args.word("log file name (or none)");
-    const bool append = args.accept("append");
-    args.finish();
-    in.require_unsafe("log");
-    in.output().open_log(file, append);
-  }, kKeeps);
-  interpreter.add_command("echo", [](Interpreter& in, Arguments& args) {
-    const std::string mode = args.keyword("echo mode", {"none", "screen", "log", "both"});
-    args.finish();
-    in.set_echo(mode == "none" ? EchoMode::None
-                : mode == "screen" ? EchoMode::Screen
-                : mode == "log"    ? EchoMode::Log
-                                   : EchoMode::Both);
-  }, kKeeps);
+  interpreter.add_command(
+      "log",
+      [](Interpreter& in, Arguments& args) {
+        const std::string file = args.word("log file name (or none)");
+        const bool append = args.accept("append");
+        args.finish();
+        in.require_unsafe("log");
+        in.output().open_log(file, append);
+      },
+      kKeeps);
+  interpreter.add_command(
+      "echo",
+      [](Interpreter& in, Arguments& args) {
+        const std::string mode = args.keyword("echo mode", {"none", "screen", "log", "both"});
+        args.finish();
+        in.set_echo(mode == "none"     ? EchoMode::None
+                    : mode == "screen" ? EchoMode::Screen
+                    : mode == "log"    ? EchoMode::Log
+                                       : EchoMode::Both);
+      },
+      kKeeps);
   interpreter.add_command("shell", shell_command, kKeeps);
   interpreter.add_command("clear", [](Interpreter& in, Arguments& args) {
     args.finish();
     in.clear_simulation();
   });
-  interpreter.add_command("quit", [](Interpreter& in, Arguments& args) {
-    const long long status = args.done() ? 0 : args.integer_at_least("exit status", 0);
-    if (status > 255) throw ScriptError("exit status must be in 0..255, got " + std::to_string(status));
-    args.finish();
-    in.output().flush();
-    throw QuitRequest(static_cast<int>(status));
-  }, kKeeps);
+  interpreter.add_command(
+      "quit",
+      [](Interpreter& in, Arguments& args) {
+        const long long status = args.done() ? 0 : args.integer_at_least("exit status", 0);
+        if (status > 255) throw ScriptError("exit status must be in 0..255, got " + std::to_string(status));
+        args.finish();
+        in.output().flush();
+        throw QuitRequest(static_cast<int>(status));
+      },
+      kKeeps);
   interpreter.add_command("units", [](Interpreter& in, Arguments& args) {
     const std::string style = args.word("unit style");
     args.finish();
     if (style != "si")
-      throw ScriptError("unit style '" + style + "' is not supported; Talus works in SI units only (units si)");
+      throw ScriptError("unit style '" + style +
+                        "' is not supported; Talus works in SI units only (units si)");
     in.simulation().units = style;
   });
 }

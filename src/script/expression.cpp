@@ -263,10 +263,10 @@ class ExpressionParser {
     }
     const int count = static_cast<int>(arguments.size());
     if (count < function->min_args || count > function->max_args) {
-      const std::string expected = function->min_args == function->max_args
-                                       ? std::to_string(function->min_args)
-                                       : std::to_string(function->min_args) + " to " +
-                                             std::to_string(function->max_args);
+      const std::string expected =
+          function->min_args == function->max_args
+              ? std::to_string(function->min_args)
+              : std::to_string(function->min_args) + " to " + std::to_string(function->max_args);
       fail(name + "() takes " + expected + " argument(s), got " + std::to_string(count));
     }
     for (const auto& argument : arguments)
@@ -279,7 +279,9 @@ class ExpressionParser {
   std::size_t position_ = 0;
 };
 
-Evaluator::Evaluator() { add_builtin_functions(); }
+Evaluator::Evaluator() {
+  add_builtin_functions();
+}
 
 double Evaluator::evaluate(std::string_view expression) {
   if (depth_ > 64)
@@ -317,7 +319,9 @@ bool Evaluator::has_function(const std::string& name) const {
   return functions_.count(name) > 0 || builtin_functions_.count(name) > 0;
 }
 
-bool Evaluator::has_keyword(const std::string& name) const { return keywords_.count(name) > 0; }
+bool Evaluator::has_keyword(const std::string& name) const {
+  return keywords_.count(name) > 0;
+}
 
 void Evaluator::add_builtin_functions() {
   using Check = bool (*)(double);

@@ -43,7 +43,9 @@ void Interpreter::add_command(const std::string& name, Command handler, Effect e
     throw std::logic_error("duplicate command '" + name + "'");
 }
 
-bool Interpreter::has_command(const std::string& name) const { return commands_.count(name) > 0; }
+bool Interpreter::has_command(const std::string& name) const {
+  return commands_.count(name) > 0;
+}
 
 std::vector<std::string> Interpreter::command_names() const {
   std::vector<std::string> names;
@@ -68,7 +70,8 @@ void Interpreter::run_stream(std::istream& stream, const std::string& name) {
 }
 
 void Interpreter::run_string(const std::string& text, const std::string& name) {
-  sources_.push_back(std::make_unique<Source>(name, std::make_unique<std::istringstream>(text), nullptr, true));
+  sources_.push_back(
+      std::make_unique<Source>(name, std::make_unique<std::istringstream>(text), nullptr, true));
   run_sources();
 }
 

@@ -7,7 +7,9 @@
 namespace talus {
 namespace {
 
-bool is_space(char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; }
+bool is_space(char c) {
+  return std::isspace(static_cast<unsigned char>(c)) != 0;
+}
 
 /// Walks a command's characters and knows, at each one, whether it lies inside quotes.
 /// Quotes open only at the start of a word (after white space or at the beginning).
@@ -133,8 +135,7 @@ std::vector<std::string> split_words(std::string_view text) {
   return words;
 }
 
-std::string substitute(std::string_view text,
-                       const std::function<std::string(const std::string&)>& variable,
+std::string substitute(std::string_view text, const std::function<std::string(const std::string&)>& variable,
                        const std::function<std::string(const std::string&, const std::string&)>& immediate,
                        bool& changed) {
   changed = false;

@@ -43,8 +43,7 @@ std::vector<std::string> split_words(std::string_view text);
 /// returns the text of a named variable; `immediate` evaluates an expression with an optional
 /// format (empty when none). Substituted text is not scanned again. Sets `changed` when any
 /// substitution happened. Throws ScriptError for a malformed reference.
-std::string substitute(std::string_view text,
-                       const std::function<std::string(const std::string&)>& variable,
+std::string substitute(std::string_view text, const std::function<std::string(const std::string&)>& variable,
                        const std::function<std::string(const std::string&, const std::string&)>& immediate,
                        bool& changed);
 

@@ -55,8 +55,8 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
   };
   auto replace_check = [&](Variable::Style new_style) {
     if (existing != nullptr && existing->style != new_style)
-      throw ScriptError("cannot redefine " + std::string(style_name(existing->style)) + " variable '" +
-                        name + "' as " + style_name(new_style));
+      throw ScriptError("cannot redefine " + std::string(style_name(existing->style)) + " variable '" + name +
+                        "' as " + style_name(new_style));
   };
 
   if (style == "delete") {
@@ -113,7 +113,7 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
     variable.style = Variable::Style::Getenv;
     variable.values = values;
   } else {
-    static const std::vector<std::string> styles{"index", "loop",   "equal", "string",
+    static const std::vector<std::string> styles{"index",  "loop",   "equal", "string",
                                                  "format", "getenv", "delete"};
     std::string message = "unknown variable style '" + style + "'";
     const std::string suggestion = closest_match(style, styles);

@@ -1,5 +1,3 @@
-#include "app/application.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,28 +6,21 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/shell.h"
+
+#include "app/application.h"
+
 namespace talus {
 namespace {
 
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-/// Runs the real `talus` binary through the shell and captures stdout+stderr and the status.
-struct ProgramRun {
-  int status;
-  std::string output;
-};
+/// Runs the real `talus` binary in `directory` and captures its output and status.
+using ProgramRun = testing::CommandResult;
 
 ProgramRun run_binary(const std::string& arguments, const std::string& directory) {
-  const std::string command = "cd '" + directory + "' && " + TALUS_BINARY + " " + arguments + " 2>&1";
-  ProgramRun run{0, {}};
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buffer[4096];
-  std::size_t count = 0;
-  while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, count);
-  const int status = ::pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return testing::run_command("cd '" + directory + "' && " + TALUS_BINARY + " " + arguments);
 }
 
 class ApplicationTest : public ::testing::Test {

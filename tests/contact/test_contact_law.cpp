@@ -1,17 +1,18 @@
-#include "contact/contact_law.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "contact/contact_law.h"
 #include "contact/pair_granular.h"
 
 namespace talus {
 namespace {
 
 // Paper material (Jing et al. 2018, Sec. II B): Y = 5 GPa, nu = 0.24, e = 0.5, mu = 0.5.
-PairCoefficients glass() { return make_pair_coefficients(5e9, 0.24, 5e9, 0.24, 0.5, 0.5, 0.0, 0.0); }
+PairCoefficients glass() {
+  return make_pair_coefficients(5e9, 0.24, 5e9, 0.24, 0.5, 0.5, 0.0, 0.0);
+}
 
 TEST(ContactLaw, EffectiveModuliFollowValidationFormulas) {
   const PairCoefficients c = glass();
@@ -29,7 +30,8 @@ TEST(ContactLaw, StaticHertzForceIsFourThirdsYStarRootRDeltaToTheThreeHalves) {
   s.r_eff = 2.5e-4;
   s.m_eff = 1e-6;
   Vec3 shear, roll;
-  const ContactResult r = evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
+  const ContactResult r =
+      evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
   const double expected = 4.0 / 3.0 * c.y_star * std::sqrt(s.r_eff) * std::pow(s.delta, 1.5);
   EXPECT_NEAR(r.force.x, expected, 1e-12 * expected);
   EXPECT_EQ(r.force.y, 0.0);
@@ -44,7 +46,8 @@ TEST(ContactLaw, NormalDampingOpposesApproach) {
   s.m_eff = 1e-6;
   s.v_rel = Vec3{-0.1, 0, 0};  // approaching: i moves towards j
   Vec3 shear, roll;
-  const ContactResult r = evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
+  const ContactResult r =
+      evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
   const double root = std::sqrt(s.r_eff * s.delta);
   const double gamma_n = -2.0 * std::sqrt(5.0 / 6.0) * c.beta * std::sqrt(2.0 * c.y_star * root * s.m_eff);
   const double expected = 4.0 / 3.0 * c.y_star * root * s.delta + gamma_n * 0.1;
@@ -60,7 +63,8 @@ TEST(ContactLaw, TangentialSpringIsCappedByCoulombAndHistoryRescaled) {
   s.m_eff = 1e-6;
   s.v_rel = Vec3{1.0, 0, 0};  // fast sliding along x
   Vec3 shear{1e-3, 0, 0}, roll;
-  const ContactResult r = evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
+  const ContactResult r =
+      evaluate_contact<NormalModel::Hertz, RollingModel::None>(s, c, 0.0, 1e-7, shear, roll);
   const double fn = r.force.y;
   EXPECT_NEAR(std::fabs(r.force.x), 0.5 * fn, 1e-12 * fn);  // |F_t| = mu F_n
   EXPECT_LT(r.force.x, 0.0);                                // opposes the sliding

@@ -1,9 +1,9 @@
-#include "core/registry.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <memory>
+
+#include "core/registry.h"
 
 namespace talus {
 namespace {
@@ -27,7 +27,8 @@ struct Disc : Shape {
 
 Registry<Shape, double> make_registry() {
   Registry<Shape, double> registry("shape style");
-  registry.add("square", [](double size) -> std::unique_ptr<Shape> { return std::make_unique<Square>(size); });
+  registry.add("square",
+               [](double size) -> std::unique_ptr<Shape> { return std::make_unique<Square>(size); });
   registry.add("disc", [](double size) -> std::unique_ptr<Shape> { return std::make_unique<Disc>(size); });
   return registry;
 }
@@ -53,7 +54,8 @@ TEST(Registry, UnknownNameListsKnownOnesAndSuggestsClosest) {
 
 TEST(Registry, DuplicateRegistrationIsAProgrammingError) {
   auto registry = make_registry();
-  EXPECT_THROW(registry.add("disc", [](double) -> std::unique_ptr<Shape> { return nullptr; }), std::logic_error);
+  EXPECT_THROW(registry.add("disc", [](double) -> std::unique_ptr<Shape> { return nullptr; }),
+               std::logic_error);
 }
 
 }  // namespace

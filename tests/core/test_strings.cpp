@@ -1,11 +1,10 @@
-#include "core/strings.h"
-
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "core/strings.h"
 
 namespace talus {
 namespace {
@@ -65,6 +64,25 @@ TEST(Strings, DefaultFormatIsFifteenSignificantDigits) {
   EXPECT_EQ(format_default(4.0), "4");
   EXPECT_EQ(format_default(0.1), "0.1");
   EXPECT_EQ(format_default(1.0 / 3.0), "0.333333333333333");
+}
+
+}  // namespace
+}  // namespace talus
+
+namespace talus {
+namespace {
+
+TEST(Strings, ParseRangeAcceptsTheLammpsForms) {
+  using Range = std::pair<long long, long long>;
+  EXPECT_EQ(parse_range("3", 1, 9, "type"), (Range{3, 3}));
+  EXPECT_EQ(parse_range("*", 1, 9, "type"), (Range{1, 9}));
+  EXPECT_EQ(parse_range("2*", 1, 9, "type"), (Range{2, 9}));
+  EXPECT_EQ(parse_range("*4", 1, 9, "type"), (Range{1, 4}));
+  EXPECT_EQ(parse_range("2*4", 1, 9, "type"), (Range{2, 4}));
+  EXPECT_EQ(parse_range("5:7", 1, 9, "id"), (Range{5, 7}));
+  EXPECT_THROW(parse_range("", 1, 9, "type"), ScriptError);
+  EXPECT_THROW(parse_range("4:2", 1, 9, "type"), ScriptError);
+  EXPECT_THROW(parse_range("a", 1, 9, "type"), ScriptError);
 }
 
 }  // namespace

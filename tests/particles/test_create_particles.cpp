@@ -1,5 +1,3 @@
-#include "particles/create_particles.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,6 +5,7 @@
 #include <numbers>
 
 #include "core/simulation.h"
+#include "particles/create_particles.h"
 #include "particles/random.h"
 #include "support/script_runner.h"
 
@@ -34,9 +33,10 @@ bool any_overlap(const Simulation& sim) {
 
 TEST(CreateParticles, PackReachesTheVolumeFractionWithoutOverlap) {
   ScriptRunner runner;
-  runner.run("boundary f f p\nregion box block 0 0.02 0 0.04 0 0.01\ncreate_box 1 box\n"
-             "region column block 0 0.02 0 0.02 0 0.01\n"
-             "create_particles 1 pack column volume_fraction 0.3 7 diameter gaussian 0.001 0.0001 density 2650\n");
+  runner.run(
+      "boundary f f p\nregion box block 0 0.02 0 0.04 0 0.01\ncreate_box 1 box\n"
+      "region column block 0 0.02 0 0.02 0 0.01\n"
+      "create_particles 1 pack column volume_fraction 0.3 7 diameter gaussian 0.001 0.0001 density 2650\n");
   const Simulation& sim = runner.interpreter().simulation();
   const double fraction = solid_volume(sim) / (0.02 * 0.02 * 0.01);
   // Overshoot is at most one particle: 1.2 mm^3 max / 4000 mm^3 column.
@@ -51,7 +51,8 @@ TEST(CreateParticles, PackReachesTheVolumeFractionWithoutOverlap) {
 TEST(CreateParticles, PackTooDenseIsAClearError) {
   ScriptRunner runner;
   runner.run("region box block 0 0.01 0 0.01 0 0.01\ncreate_box 1 box\n");
-  EXPECT_THAT(runner.error_of("create_particles 1 pack box volume_fraction 0.6 1 diameter constant 0.001 attempts 200\n"),
+  EXPECT_THAT(runner.error_of(
+                  "create_particles 1 pack box volume_fraction 0.6 1 diameter constant 0.001 attempts 200\n"),
               HasSubstr("volume fraction 0.6 cannot be reached in region 'box'"));
 }
 
@@ -92,8 +93,9 @@ TEST(CreateParticles, RandomCountAndReproducibleWithSeed) {
 
 TEST(CreateParticles, LatticeIsAClosePackedLayer) {
   ScriptRunner runner;
-  runner.run("boundary f f p\nregion box block 0 0.02 0 0.01 0 0.01\ncreate_box 1 box\n"
-             "region base block 0 0.02 0 0.001 0 0.01\ncreate_particles 1 lattice base diameter constant 0.001\n");
+  runner.run(
+      "boundary f f p\nregion box block 0 0.02 0 0.01 0 0.01\ncreate_box 1 box\n"
+      "region base block 0 0.02 0 0.001 0 0.01\ncreate_particles 1 lattice base diameter constant 0.001\n");
   const Simulation& sim = runner.interpreter().simulation();
   // One hexagonal layer in the x-z plane: rows 1 mm apart along x, sqrt(3)/2 mm apart in z.
   // 20 per row; rows fit within 10 mm periodic length: z = 0.5 + k 0.866 <= 9.5 gives 11 rows,
@@ -107,12 +109,16 @@ TEST(CreateParticles, Errors) {
   ScriptRunner runner;
   EXPECT_THAT(runner.error_of("create_particles 1 random 1 1 box\n"), HasSubstr("needs the box"));
   runner.run("region box block 0 0.01 0 0.01 0 0.01\ncreate_box 1 box\n");
-  EXPECT_THAT(runner.error_of("create_particles 2 random 1 1 box\n"), HasSubstr("type 2 is out of range 1..1"));
-  EXPECT_THAT(runner.error_of("create_particles 1 random 1 1 nowhere\n"), HasSubstr("region 'nowhere' does not exist"));
+  EXPECT_THAT(runner.error_of("create_particles 2 random 1 1 box\n"),
+              HasSubstr("type 2 is out of range 1..1"));
+  EXPECT_THAT(runner.error_of("create_particles 1 random 1 1 nowhere\n"),
+              HasSubstr("region 'nowhere' does not exist"));
   EXPECT_THAT(runner.error_of("create_particles 1 random 1 1 box diameter gaussian 0.001 0.0005\n"),
               HasSubstr("mean - 3 sigma must be > 0"));
-  EXPECT_THAT(runner.error_of("create_particles 1 random 10000 1 box attempts 10\n"), HasSubstr("placed only"));
-  EXPECT_THAT(runner.error_of("create_particles 1 scatter box\n"), HasSubstr("create_particles mode must be one of"));
+  EXPECT_THAT(runner.error_of("create_particles 1 random 10000 1 box attempts 10\n"),
+              HasSubstr("placed only"));
+  EXPECT_THAT(runner.error_of("create_particles 1 scatter box\n"),
+              HasSubstr("create_particles mode must be one of"));
 }
 
 }  // namespace

@@ -12,9 +12,7 @@ using testing::ScriptRunner;
 
 class RegionTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    runner.run("region box block 0 10 0 10 0 10\ncreate_box 1 box\n");
-  }
+  void SetUp() override { runner.run("region box block 0 10 0 10 0 10\ncreate_box 1 box\n"); }
   const Region& region(const std::string& id) { return *runner.interpreter().simulation().regions.at(id); }
   ScriptRunner runner;
 };
@@ -41,8 +39,9 @@ TEST_F(RegionTest, SphereAndCylinderDistances) {
 }
 
 TEST_F(RegionTest, SideOutUnionIntersect) {
-  runner.run("region a block 0 4 0 4 0 4\nregion b block 2 6 0 4 0 4\n"
-             "region u union 2 a b\nregion i intersect 2 a b\nregion o block 0 4 0 4 0 4 side out\n");
+  runner.run(
+      "region a block 0 4 0 4 0 4\nregion b block 2 6 0 4 0 4\n"
+      "region u union 2 a b\nregion i intersect 2 a b\nregion o block 0 4 0 4 0 4 side out\n");
   EXPECT_TRUE(region("u").contains({5, 1, 1}));
   EXPECT_TRUE(region("u").contains({1, 1, 1}));
   EXPECT_FALSE(region("i").contains({1, 1, 1}));
@@ -57,7 +56,8 @@ TEST_F(RegionTest, Errors) {
   EXPECT_THAT(runner.error_of("region x block 1 0 0 1 0 1\n"), HasSubstr("xhi must be greater than xlo"));
   EXPECT_THAT(runner.error_of("region x sphere 0 0 0 -1\n"), HasSubstr("sphere radius must be > 0"));
   EXPECT_THAT(runner.error_of("region x union 2 a nothere\n"), HasSubstr("region 'a', which does not exist"));
-  EXPECT_THAT(runner.error_of("region x block 0 1 0 1 0 1 side up\n"), HasSubstr("side must be one of in, out"));
+  EXPECT_THAT(runner.error_of("region x block 0 1 0 1 0 1 side up\n"),
+              HasSubstr("side must be one of in, out"));
   EXPECT_THAT(runner.error_of("region box block 0 1 0 1 0 1\n"), HasSubstr("region 'box' already exists"));
   EXPECT_THAT(runner.error_of("region x block 0 1 0 1 0\n"), HasSubstr("missing argument: block zhi"));
 }

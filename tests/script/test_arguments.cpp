@@ -1,9 +1,8 @@
-#include "script/arguments.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "script/arguments.h"
 
 namespace talus {
 namespace {
@@ -32,9 +31,11 @@ TEST(Arguments, ReadsTypedValuesInOrder) {
 
 TEST(Arguments, BadValuesGetMessagesNamingTheArgument) {
   Arguments a("cmd", {"abc"});
-  EXPECT_THAT(error_of([&] { a.number("restitution"); }), HasSubstr("restitution must be a number, got 'abc'"));
+  EXPECT_THAT(error_of([&] { a.number("restitution"); }),
+              HasSubstr("restitution must be a number, got 'abc'"));
   Arguments b("cmd", {"1.7"});
-  EXPECT_THAT(error_of([&] { b.number_in("restitution", 0.0, 1.0); }), HasSubstr("must be in [0, 1], got 1.7"));
+  EXPECT_THAT(error_of([&] { b.number_in("restitution", 0.0, 1.0); }),
+              HasSubstr("must be in [0, 1], got 1.7"));
   Arguments c("cmd", {});
   EXPECT_THAT(error_of([&] { c.word("region ID"); }), HasSubstr("missing argument: region ID"));
   Arguments d("cmd", {"sideways"});

@@ -1,5 +1,3 @@
-#include "script/expression.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,6 +5,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "script/expression.h"
 
 namespace talus {
 namespace {
@@ -38,8 +37,8 @@ TEST_F(ExpressionTest, Arithmetic) {
 }
 
 TEST_F(ExpressionTest, LammpsPrecedenceForUnaryMinusAndPower) {
-  EXPECT_DOUBLE_EQ(eval("-2^2"), 4.0);     // unary minus binds tighter than ^ (LAMMPS rule)
-  EXPECT_DOUBLE_EQ(eval("2^3^2"), 64.0);   // ^ is evaluated left to right
+  EXPECT_DOUBLE_EQ(eval("-2^2"), 4.0);    // unary minus binds tighter than ^ (LAMMPS rule)
+  EXPECT_DOUBLE_EQ(eval("2^3^2"), 64.0);  // ^ is evaluated left to right
   EXPECT_DOUBLE_EQ(eval("2^-1"), 0.5);
   EXPECT_DOUBLE_EQ(eval("3 - -1"), 4.0);
 }

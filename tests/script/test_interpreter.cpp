@@ -1,11 +1,10 @@
-#include "script/interpreter.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "script/interpreter.h"
 #include "support/script_runner.h"
 
 namespace talus {
@@ -18,8 +17,9 @@ namespace fs = std::filesystem;
 /// A scratch directory removed after the test.
 class TempDir {
  public:
-  TempDir() : path_(fs::temp_directory_path() / ("talus_test_" + std::to_string(::getpid()) + "_" +
-                                                 std::to_string(counter_++))) {
+  TempDir()
+      : path_(fs::temp_directory_path() /
+              ("talus_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
     fs::create_directories(path_);
   }
   ~TempDir() { fs::remove_all(path_); }
@@ -78,7 +78,8 @@ TEST(Interpreter, IfElifElseAndStringComparison) {
   ScriptRunner runner;
   const std::string script =
       "variable medium index water\n"
-      "if \"${medium} == dry\" then \"print A\" elif \"${medium} == water\" \"print B\" \"print C\" else \"print D\"\n"
+      "if \"${medium} == dry\" then \"print A\" elif \"${medium} == water\" \"print B\" \"print C\" else "
+      "\"print D\"\n"
       "if \"2 > 3\" then \"print yes\"\n"
       "if \"2 > 3 || 1\" then \"print or\"\n"
       "if \"${medium} != dry\" then \"print wet\"\n";
@@ -96,7 +97,8 @@ TEST(Interpreter, IncludeRunsAnotherFileAndReturns) {
   TempDir dir;
   const std::string inner = dir.file("in.material", "variable y equal 5e9\nprint \"inside\"\n");
   ScriptRunner runner;
-  EXPECT_EQ(runner.run("print before\ninclude " + inner + "\nprint \"Y = ${y}\"\n"), "before\ninside\nY = 5000000000\n");
+  EXPECT_EQ(runner.run("print before\ninclude " + inner + "\nprint \"Y = ${y}\"\n"),
+            "before\ninside\nY = 5000000000\n");
 }
 
 TEST(Interpreter, JumpToAnotherFileAndLabel) {
@@ -110,17 +112,21 @@ TEST(Interpreter, ErrorsInsideIncludeNameTheIncludedFile) {
   TempDir dir;
   const std::string inner = dir.file("in.bad", "print ok\n\nbogus_command 1\n");
   ScriptRunner runner;
-  EXPECT_THAT(runner.error_of("include " + inner + "\n"), HasSubstr(inner + ":3: bogus_command: unknown command"));
+  EXPECT_THAT(runner.error_of("include " + inner + "\n"),
+              HasSubstr(inner + ":3: bogus_command: unknown command"));
 }
 
 TEST(Interpreter, PrintToFileAndAppend) {
   TempDir dir;
   const std::string table = dir.file("results.csv");
   ScriptRunner runner;
-  runner.run("print \"a,runout\" file " + table + " screen no\n"
+  runner.run("print \"a,runout\" file " + table +
+             " screen no\n"
              "variable a index 1 2\n"
              "label l\n"
-             "print \"${a},$(v_a*1.3)\" append " + table + " screen no\n"
+             "print \"${a},$(v_a*1.3)\" append " +
+             table +
+             " screen no\n"
              "next a\n"
              "jump SELF l\n");
   EXPECT_EQ(read_file(table), "a,runout\n1,1.3\n2,2.6\n");
@@ -169,7 +175,8 @@ TEST(Interpreter, QuitStopsWithItsStatus) {
 TEST(Interpreter, UnitsAcceptsOnlySi) {
   ScriptRunner runner;
   EXPECT_EQ(runner.error_of("units si\n"), "");
-  EXPECT_THAT(runner.error_of("\nunits lj\n"), HasSubstr("in.test:2: units: unit style 'lj' is not supported"));
+  EXPECT_THAT(runner.error_of("\nunits lj\n"),
+              HasSubstr("in.test:2: units: unit style 'lj' is not supported"));
 }
 
 TEST(Interpreter, ContinuationLinesReportTheFirstLine) {
@@ -181,15 +188,18 @@ TEST(Interpreter, ContinuationLinesReportTheFirstLine) {
 TEST(InterpreterErrors, UnknownCommandSuggestsTheClosest) {
   ScriptRunner runner;
   const std::string error = runner.error_of("# comment\n\nvarible a index 1\n");
-  EXPECT_THAT(error, HasSubstr("ERROR: in.test:3: varible: unknown command 'varible'; did you mean 'variable'?"));
+  EXPECT_THAT(error,
+              HasSubstr("ERROR: in.test:3: varible: unknown command 'varible'; did you mean 'variable'?"));
   EXPECT_THAT(error, HasSubstr("known: "));
 }
 
 TEST(InterpreterErrors, WrongArgumentCountOrType) {
   ScriptRunner runner;
   EXPECT_THAT(runner.error_of("jump\n"), HasSubstr("in.test:1: jump: missing argument: file (or SELF)"));
-  EXPECT_THAT(runner.error_of("quit x\n"), HasSubstr("in.test:1: quit: exit status must be an integer, got 'x'"));
-  EXPECT_THAT(runner.error_of("echo loud\n"), HasSubstr("echo: echo mode must be one of none, screen, log, both"));
+  EXPECT_THAT(runner.error_of("quit x\n"),
+              HasSubstr("in.test:1: quit: exit status must be an integer, got 'x'"));
+  EXPECT_THAT(runner.error_of("echo loud\n"),
+              HasSubstr("echo: echo mode must be one of none, screen, log, both"));
   EXPECT_THAT(runner.error_of("clear now\n"), HasSubstr("clear: unexpected extra argument(s): now"));
 }
 

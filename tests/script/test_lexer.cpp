@@ -1,10 +1,9 @@
-#include "script/lexer.h"
-
 #include <gtest/gtest.h>
 
 #include <sstream>
 
 #include "core/error.h"
+#include "script/lexer.h"
 
 namespace talus {
 namespace {
@@ -22,7 +21,8 @@ std::vector<std::pair<int, std::string>> read_all(const std::string& text) {
 }
 
 TEST(Lexer, SplitsOnWhiteSpace) {
-  EXPECT_EQ(split_words("  region  box block 0 1\t0 1 "), (Words{"region", "box", "block", "0", "1", "0", "1"}));
+  EXPECT_EQ(split_words("  region  box block 0 1\t0 1 "),
+            (Words{"region", "box", "block", "0", "1", "0", "1"}));
   EXPECT_TRUE(split_words("   ").empty());
 }
 
@@ -32,7 +32,9 @@ TEST(Lexer, QuotesKeepWordsTogetherAndAreRemoved) {
   EXPECT_EQ(split_words("print \"\""), (Words{"print", ""}));
 }
 
-TEST(Lexer, QuoteInsideAWordIsLiteral) { EXPECT_EQ(split_words("a'b c\"d"), (Words{"a'b", "c\"d"})); }
+TEST(Lexer, QuoteInsideAWordIsLiteral) {
+  EXPECT_EQ(split_words("a'b c\"d"), (Words{"a'b", "c\"d"}));
+}
 
 TEST(Lexer, UnbalancedQuotesAreAnError) {
   EXPECT_THROW(split_words("print \"hello"), ScriptError);
@@ -80,7 +82,9 @@ std::string substitute_test(const std::string& text) {
   bool changed = false;
   return substitute(
       text, [](const std::string& name) { return name == "a" ? std::string("2") : "<" + name + ">"; },
-      [](const std::string& expression, const std::string& format) { return "[" + expression + "|" + format + "]"; },
+      [](const std::string& expression, const std::string& format) {
+        return "[" + expression + "|" + format + "]";
+      },
       changed);
 }
 

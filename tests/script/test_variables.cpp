@@ -1,5 +1,3 @@
-#include "script/variables.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,6 +5,7 @@
 
 #include "core/error.h"
 #include "script/expression.h"
+#include "script/variables.h"
 
 namespace talus {
 namespace {
@@ -97,7 +96,8 @@ TEST_F(VariablesTest, DeleteRemoves) {
 }
 
 TEST_F(VariablesTest, ErrorsAreClear) {
-  EXPECT_THAT(error_of({"a", "indx", "1"}), HasSubstr("unknown variable style 'indx'; did you mean 'index'?"));
+  EXPECT_THAT(error_of({"a", "indx", "1"}),
+              HasSubstr("unknown variable style 'indx'; did you mean 'index'?"));
   EXPECT_THAT(error_of({"a"}), HasSubstr("expected 'variable NAME STYLE"));
   EXPECT_THAT(error_of({"a", "index"}), HasSubstr("needs at least one value"));
   EXPECT_THAT(error_of({"a", "equal", "1", "2"}), HasSubstr("equal FORMULA"));

@@ -12,21 +12,18 @@
 #include <string>
 #include <vector>
 
+#include "support/shell.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 std::string run_case(int threads, const std::string& out) {
-  const std::string command = std::string("cd ") + TALUS_SOURCE_DIR + "/tests/scripts/data && OMP_NUM_THREADS=" +
-                              std::to_string(threads) + " " + TALUS_BINARY +
-                              " -in in.small_collapse -log none -var out " + out + " 2>&1";
-  std::string output;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buffer[4096];
-  std::size_t count = 0;
-  while ((count = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, count);
-  EXPECT_EQ(::pclose(pipe), 0) << output;
-  return output;
+  const auto result = talus::testing::run_command(std::string("cd ") + TALUS_SOURCE_DIR +
+                                                  "/tests/scripts/data && OMP_NUM_THREADS=" + std::to_string(threads) +
+                                                  " " + TALUS_BINARY + " -in in.small_collapse -log none -var out " + out);
+  EXPECT_EQ(result.status, 0) << result.output;
+  return result.output;
 }
 
 std::string slurp(const std::string& path) {
@@ -42,7 +39,8 @@ TEST(CollapseRegression, RunoutAndBitwiseThreadIndependence) {
   const std::string one = (dir / "one.data").string(), two = (dir / "two.data").string();
   const std::string output = run_case(1, one);
   std::smatch match;
-  ASSERT_TRUE(std::regex_search(output, match, std::regex(R"(RESULT grains=(\d+) xcm=(\S+) front=(\S+) runout=(\S+))")))
+  ASSERT_TRUE(std::regex_search(output, match,
+                                std::regex(R"(RESULT grains=(\d+) xcm=(\S+) front=(\S+) runout=(\S+))")))
       << output;
   // Stored values for this case (Talus 0.1.0). The grain count is exact (the random stream is
   // portable). The flow is chaotic: over four packing seeds the centre of mass varied by 3 %

@@ -14,8 +14,8 @@
 namespace talus {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::glass_preamble;
+using ::testing::HasSubstr;
 using testing::index_of;
 using testing::ScriptRunner;
 namespace fs = std::filesystem;
@@ -70,18 +70,20 @@ TEST(DemFeatures, ElasticPlasticRollingRunsAndStopsARollingSphere) {
 
 TEST(DemFeatures, LiggghtsPropertyGlobalSetsTheMaterials) {
   ScriptRunner runner;
-  runner.run("region box block 0 1 0 1 0 1\ncreate_box 2 box\n"
-             "fix m1 all property/global youngsModulus peratomtype 5.e9 6.e9\n"
-             "fix m2 all property/global poissonsRatio peratomtype 0.24 0.3\n"
-             "fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.6 0.6 0.7\n"
-             "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.4 0.4 0.3\n");
+  runner.run(
+      "region box block 0 1 0 1 0 1\ncreate_box 2 box\n"
+      "fix m1 all property/global youngsModulus peratomtype 5.e9 6.e9\n"
+      "fix m2 all property/global poissonsRatio peratomtype 0.24 0.3\n"
+      "fix m3 all property/global coefficientRestitution peratomtypepair 2 0.5 0.6 0.6 0.7\n"
+      "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.4 0.4 0.3\n");
   const MaterialTable& m = runner.interpreter().simulation().materials;
   EXPECT_EQ(m.youngs(2), 6e9);
   EXPECT_EQ(m.poisson(2), 0.3);
   EXPECT_EQ(m.restitution(1, 2), 0.6);
   EXPECT_EQ(m.friction(2, 2), 0.3);
-  EXPECT_THAT(runner.error_of("fix m5 all property/global coefficientFriction peratomtypepair 2 0.5 0.4 0.3 0.3\n"),
-              HasSubstr("matrix must be symmetric"));
+  EXPECT_THAT(
+      runner.error_of("fix m5 all property/global coefficientFriction peratomtypepair 2 0.5 0.4 0.3 0.3\n"),
+      HasSubstr("matrix must be symmetric"));
   EXPECT_THAT(runner.error_of("fix m6 all property/global youngsModulus peratomtype 5e9\n"),
               HasSubstr("missing argument: youngsModulus of type 2"));
 }
@@ -101,9 +103,10 @@ TEST(DemFeatures, RestitutionOutOfRangeNamesFileLineAndCommand) {
 
 TEST(DemFeatures, MissingMaterialIsReportedAtRun) {
   ScriptRunner runner;
-  runner.run("region box block 0 0.01 0 0.01 0 0.01\ncreate_box 1 box\npair_style hertz/history\n"
-             "material 1 youngs 5e9 poisson 0.24\n"
-             "create_particles 1 single 0.005 0.005 0.005 diameter constant 0.001\nfix 1 all nve/sphere\n");
+  runner.run(
+      "region box block 0 0.01 0 0.01 0 0.01\ncreate_box 1 box\npair_style hertz/history\n"
+      "material 1 youngs 5e9 poisson 0.24\n"
+      "create_particles 1 single 0.005 0.005 0.005 diameter constant 0.001\nfix 1 all nve/sphere\n");
   EXPECT_THAT(runner.error_of("run 10\n"), HasSubstr("restitution of type pair 1 1 is not set"));
 }
 
@@ -138,7 +141,8 @@ TEST(DemFeatures, DataFileRoundTripAndErrors) {
   writer.run(glass_preamble("0 0.01 0 0.01 0 0.01", "f f p", 0.5, 0.5, 2) +
              "create_particles 1 random 20 5 box diameter uniform 0.0008 0.0012 density 2650\n"
              "create_particles 2 single 0.001 0.001 0.001 diameter constant 0.001 density 2500\n"
-             "set type 1 vx 0.25 omega 1 2 3\nwrite_data " + path + "\n");
+             "set type 1 vx 0.25 omega 1 2 3\nwrite_data " +
+             path + "\n");
   ScriptRunner reader;
   reader.run("boundary f f p\nread_data " + path + "\n");
   const Simulation& a = writer.interpreter().simulation();
@@ -158,7 +162,8 @@ TEST(DemFeatures, DataFileRoundTripAndErrors) {
   std::ofstream(bad) << "title\n\n2 atoms\n1 atom types\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms\n\n"
                         "1 1 0.001 2650 0.5 0.5 0.5\n2 1 0.001 2650 0.5 zero 0.5\n";
   ScriptRunner failing;
-  EXPECT_THAT(failing.error_of("read_data " + bad + "\n"), HasSubstr(bad + ":12: y must be a number, got 'zero'"));
+  EXPECT_THAT(failing.error_of("read_data " + bad + "\n"),
+              HasSubstr(bad + ":12: y must be a number, got 'zero'"));
   std::ofstream(bad) << "title\n\n3 atoms\n1 atom types\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms\n\n"
                         "1 1 0.001 2650 0.5 0.5 0.5\n";
   ScriptRunner truncated;
@@ -174,28 +179,34 @@ TEST(DemFeatures, DumpCustomWritesTheLammpsFormat) {
   ScriptRunner runner;
   runner.run(glass_preamble("0 0.01 0 0.01 0 0.01", "f f p", 0.5, 0.5) +
              "create_particles 1 single 0.005 0.005 0.005 diameter constant 0.001\nset atom 1 vy 0.5\n"
-             "fix 1 all nve/sphere\ntimestep 1e-6\ndump d all custom 10 " + pattern + " id type radius x y vy\nrun 20\n");
+             "fix 1 all nve/sphere\ntimestep 1e-6\ndump d all custom 10 " +
+             pattern + " id type radius x y vy\nrun 20\n");
   std::ifstream file(temp_path("dump_20.txt"));
   std::stringstream text;
   text << file.rdbuf();
-  EXPECT_THAT(text.str(), HasSubstr("ITEM: TIMESTEP\n20\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff pp\n"));
+  EXPECT_THAT(text.str(),
+              HasSubstr("ITEM: TIMESTEP\n20\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff pp\n"));
   EXPECT_THAT(text.str(), HasSubstr("ITEM: ATOMS id type radius x y vy\n1 1 0.0005 0.005 0.00501 0.5\n"));
   EXPECT_TRUE(fs::exists(temp_path("dump_0.txt")));
   EXPECT_TRUE(fs::exists(temp_path("dump_10.txt")));
   for (const char* step : {"0", "10", "20"}) fs::remove(temp_path(std::string("dump_") + step + ".txt"));
-  EXPECT_THAT(runner.error_of("dump e all custom 10 x.txt id velocity\n"), HasSubstr("unknown dump custom field 'velocity'"));
+  EXPECT_THAT(runner.error_of("dump e all custom 10 x.txt id velocity\n"),
+              HasSubstr("unknown dump custom field 'velocity'"));
 }
 
 TEST(DemFeatures, GroupsAndGroupFunctions) {
   ScriptRunner runner;
-  runner.run("region box block 0 1 0 1 0 1\ncreate_box 2 box\n"
-             "create_particles 1 single 0.1 0.2 0.3 diameter constant 0.01 density 1000\n"
-             "create_particles 2 single 0.5 0.6 0.7 diameter constant 0.02 density 1000\n"
-             "create_particles 1 single 0.9 0.2 0.1 diameter constant 0.01 density 1000\n"
-             "group small type 1\ngroup first id 1:2\ngroup both intersect small first\n"
-             "group rest subtract all first\nregion left block 0 0.4 INF INF INF INF\ngroup west region left\n"
-             "set group small vx 2\n");
-  auto eval = [&](const std::string& expression) { return runner.interpreter().evaluator().evaluate(expression); };
+  runner.run(
+      "region box block 0 1 0 1 0 1\ncreate_box 2 box\n"
+      "create_particles 1 single 0.1 0.2 0.3 diameter constant 0.01 density 1000\n"
+      "create_particles 2 single 0.5 0.6 0.7 diameter constant 0.02 density 1000\n"
+      "create_particles 1 single 0.9 0.2 0.1 diameter constant 0.01 density 1000\n"
+      "group small type 1\ngroup first id 1:2\ngroup both intersect small first\n"
+      "group rest subtract all first\nregion left block 0 0.4 INF INF INF INF\ngroup west region left\n"
+      "set group small vx 2\n");
+  auto eval = [&](const std::string& expression) {
+    return runner.interpreter().evaluator().evaluate(expression);
+  };
   EXPECT_EQ(eval("count(small)"), 2.0);
   EXPECT_EQ(eval("count(both)"), 1.0);
   EXPECT_EQ(eval("count(rest)"), 1.0);
@@ -216,11 +227,12 @@ TEST(DemFeatures, HistorySurvivesDeletingOtherParticles) {
   // Two pairs in sliding contact; deleting an unrelated particle between runs reorders memory.
   auto run = [](bool delete_one) {
     ScriptRunner runner;
-    std::string script = glass_preamble("0 0.02 0 0.02 0 0.02", "f f f", 0.9, 0.5) +
-                         "create_particles 1 single 0.015 0.01 0.01 diameter constant 0.001\n"
-                         "create_particles 1 single 0.005 0.01 0.01 diameter constant 0.001\n"
-                         "create_particles 1 single 0.005999 0.01 0.01 diameter constant 0.001\n"
-                         "set atom 2 vy 0.05\nset atom 3 vy -0.05\nfix 1 all nve/sphere\ntimestep 1e-7\nrun 300\n";
+    std::string script =
+        glass_preamble("0 0.02 0 0.02 0 0.02", "f f f", 0.9, 0.5) +
+        "create_particles 1 single 0.015 0.01 0.01 diameter constant 0.001\n"
+        "create_particles 1 single 0.005 0.01 0.01 diameter constant 0.001\n"
+        "create_particles 1 single 0.005999 0.01 0.01 diameter constant 0.001\n"
+        "set atom 2 vy 0.05\nset atom 3 vy -0.05\nfix 1 all nve/sphere\ntimestep 1e-7\nrun 300\n";
     // Both variants change the state, so both recompute the forces before the second run;
     // only the first moves particles 2 and 3 in memory.
     script += "group gone id 1\n";
@@ -251,7 +263,8 @@ TEST(DemFeatures, SplitRunsAreBitwiseIdenticalToOneRun) {
                "create_particles 1 random 60 11 box diameter gaussian 0.001 0.0001 density 2650\n"
                "fix g all gravity 9.81 vector 0 -1 0\nfix floor all wall/gran yplane 0 type 1\n"
                "fix left all wall/gran xplane 0 type 1\nfix right all wall/gran xplane 0.008 type 1\n"
-               "fix 1 all nve/sphere\ntimestep 1e-6\n" + runs);
+               "fix 1 all nve/sphere\ntimestep 1e-6\n" +
+               runs);
     const Simulation& sim = runner.interpreter().simulation();
     std::vector<double> state;
     for (long long id = 1; id <= 60; ++id) {

@@ -157,8 +157,12 @@ TEST(DemValidation, PeriodicCrossingKeepsContacts) {
     runner.run(glass_preamble("0 0.004 -0.002 0.002 -0.002 0.002", "p f f", 0.9, 0.5) + script);
     const Simulation& sim = runner.interpreter().simulation();
     const std::size_t a = index_of(sim, 1), b = index_of(sim, 2);
-    return std::vector<double>{sim.particles.v[a].x, sim.particles.v[a].y, sim.particles.v[b].x,
-                               sim.particles.v[b].y, sim.particles.omega[a].z, sim.particles.omega[b].z,
+    return std::vector<double>{sim.particles.v[a].x,
+                               sim.particles.v[a].y,
+                               sim.particles.v[b].x,
+                               sim.particles.v[b].y,
+                               sim.particles.omega[a].z,
+                               sim.particles.omega[b].z,
                                sim.domain.minimum_image(sim.particles.x[b] - sim.particles.x[a]).y};
   };
   const auto crossing = run_pair(0.0037);  // crosses x = 0.004 during the run

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 
 TEST(LiggghtsPeer, BenchmarkScriptRunsUnchangedAndMatchesLiggghts) {
   const fs::path peers = fs::path(TALUS_SOURCE_DIR) / ".." / "shared" / "peers" / "liggghts";
-  if (!fs::exists(peers / "in.bench_collapse")) GTEST_SKIP() << "no ../shared/peers/liggghts beside the checkout";
+  if (!fs::exists(peers / "in.bench_collapse"))
+    GTEST_SKIP() << "no ../shared/peers/liggghts beside the checkout";
   const fs::path dir = fs::temp_directory_path() / ("talus_peer_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   fs::copy(peers / "in.bench_collapse", dir / "in.bench_collapse");

@@ -15,7 +15,8 @@ inline std::string glass_preamble(const std::string& box, const std::string& bou
   std::string text = "units si\natom_style sphere\nboundary " + boundary + "\nregion box block " + box +
                      "\ncreate_box " + std::to_string(ntypes) + " box\n";
   text += "material * youngs 5e9 poisson 0.24\n";
-  text += "contact * * restitution " + std::to_string(restitution) + " friction " + std::to_string(friction) + "\n";
+  text += "contact * * restitution " + std::to_string(restitution) + " friction " + std::to_string(friction) +
+          "\n";
   text += "pair_style hertz/history\nneighbor 0.0001 bin\nthermo 0\n";
   return text;
 }

@@ -1,0 +1,74 @@
+// Every command and every fix style has its page in doc/commands/; every pair, region and dump
+// style is described on its command's page.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "contact/pair_granular.h"
+#include "fix/fix.h"
+#include "output/dump.h"
+#include "region/region_commands.h"
+#include "support/script_runner.h"
+
+namespace talus {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDocs = fs::path(TALUS_SOURCE_DIR) / "doc" / "commands";
+
+std::string page_name(std::string name) {
+  for (char& c : name)
+    if (c == '/') c = '_';
+  return name + ".md";
+}
+
+std::string read(const fs::path& path) {
+  std::ifstream stream(path);
+  std::stringstream text;
+  text << stream.rdbuf();
+  return text.str();
+}
+
+TEST(Docs, EveryCommandHasAPageWithTheStandardSections) {
+  testing::ScriptRunner runner;
+  const std::vector<std::string> ignored_settings{"atom_modify", "newton", "communicate", "hard_particles",
+                                                  "processors"};
+  for (const auto& command : runner.interpreter().command_names()) {
+    bool ignored = false;
+    for (const auto& name : ignored_settings) ignored = ignored || name == command;
+    const fs::path page = kDocs / (ignored                     ? "liggghts_settings.md"
+                                   : command == "delete_atoms" ? "delete_particles.md"
+                                                               : page_name(command));
+    ASSERT_TRUE(fs::exists(page)) << "no doc page for command " << command;
+    const std::string text = read(page);
+    std::size_t at = 0;
+    for (const char* section :
+         {"## Syntax", "## Examples", "## Description", "## Restrictions", "## Related", "## Default"}) {
+      const std::size_t found = text.find(section, at);
+      EXPECT_NE(found, std::string::npos) << page << " lacks '" << section << "' (in order)";
+      if (found != std::string::npos) at = found;
+    }
+  }
+}
+
+TEST(Docs, EveryFixStyleHasAPage) {
+  for (const auto& style : make_fix_registry().names())
+    EXPECT_TRUE(fs::exists(kDocs / ("fix_" + page_name(style)))) << "no doc page for fix " << style;
+}
+
+TEST(Docs, EveryPairRegionAndDumpStyleIsDescribed) {
+  const std::string pair = read(kDocs / "pair_style.md");
+  for (const auto& style : make_pair_registry().names())
+    EXPECT_NE(pair.find(style), std::string::npos) << style;
+  const std::string region = read(kDocs / "region.md");
+  for (const auto& style : make_region_registry().names())
+    EXPECT_NE(region.find(style), std::string::npos) << style;
+  const std::string dump = read(kDocs / "dump.md");
+  for (const auto& style : make_dump_registry().names())
+    EXPECT_NE(dump.find(style), std::string::npos) << style;
+}
+
+}  // namespace
+}  // namespace talus
