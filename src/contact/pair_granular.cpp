@@ -88,10 +88,14 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       const double r2 = norm2(del);
       const double radsum = ri + P.radius[j];
       if (r2 >= radsum * radsum) {
-        if (list.touching[p]) {  // the contact just opened: its history ends
+        if (list.touching[p]) {  // the contact just opened: its history and its slot are cleared
           list.touching[p] = 0;
           list.shear[p] = Vec3{};
           if constexpr (Rolling == RollingModel::ElasticPlastic) list.roll[p] = Vec3{};
+          const std::uint32_t slot = list.slot_of_pair[p];
+          list.slot_force[slot] = Vec3{};
+          list.slot_lever[slot] = Vec3{};
+          if constexpr (Rolling != RollingModel::None) list.slot_rolling[slot] = Vec3{};
         }
         continue;
       }
@@ -123,9 +127,10 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       force_i += result.force;
       torque_i += ri * result.lever;
       if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
-      list.pair_force[p] = result.force;
-      list.pair_lever[p] = result.lever;
-      if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = result.rolling_torque;
+      const std::uint32_t slot = list.slot_of_pair[p];
+      list.slot_force[slot] = result.force;
+      list.slot_lever[slot] = result.lever;
+      if constexpr (Rolling != RollingModel::None) list.slot_rolling[slot] = result.rolling_torque;
     }
     P.f[i] += force_i;
     P.torque[i] += torque_i;
@@ -136,11 +141,9 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
     Vec3 force, torque;
     const double radius = P.radius[k];
     for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-      const std::uint32_t p = list.incidence[e];
-      if (!list.touching[p]) continue;
-      force -= list.pair_force[p];
-      torque += radius * list.pair_lever[p];
-      if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
+      force -= list.slot_force[e];  // zero for pairs not in contact
+      torque += radius * list.slot_lever[e];
+      if constexpr (Rolling != RollingModel::None) torque -= list.slot_rolling[e];
     }
     P.f[k] += force;
     P.torque[k] += torque;

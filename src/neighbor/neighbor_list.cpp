@@ -198,9 +198,9 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   touching.assign(pairs, 0);
   shear.assign(pairs, Vec3{});
   roll.assign(rolling ? pairs : 0, Vec3{});
-  pair_force.assign(pairs, Vec3{});
-  pair_lever.assign(pairs, Vec3{});
-  pair_rolling.assign(rolling ? pairs : 0, Vec3{});
+  slot_force.assign(pairs, Vec3{});
+  slot_lever.assign(pairs, Vec3{});
+  slot_rolling.assign(rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
@@ -234,8 +234,12 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   }
   for (std::size_t k = 0; k < n; ++k)
     std::sort(
-        incidence.begin() + incidence_offset[k], incidence.begin() + incidence_offset[k + 1],
+        incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k]),
+        incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k + 1]),
         [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
+
+  slot_of_pair.resize(pairs);
+  for (std::size_t e = 0; e < pairs; ++e) slot_of_pair[incidence[e]] = static_cast<std::uint32_t>(e);
 
   x_at_build_ = particles.x;
   ids_at_build_ = particles.id;

@@ -49,8 +49,11 @@ class NeighborList {
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
-  // Per-pair results of the force pass, summed per particle in the accumulation pass.
-  std::vector<Vec3> pair_force, pair_lever, pair_rolling;  // pair_rolling: empty without rolling
+  // What each pair gives its second particle, stored at the pair's slot in that particle's
+  // incidence list so that the accumulation pass reads memory in order. A slot is zero while
+  // its pair is not in contact. slot_rolling is empty without rolling resistance.
+  std::vector<std::uint32_t> slot_of_pair;
+  std::vector<Vec3> slot_force, slot_lever, slot_rolling;
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
   std::vector<std::uint32_t> row_offset;
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
