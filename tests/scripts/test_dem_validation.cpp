@@ -175,3 +175,36 @@ TEST(DemValidation, PeriodicCrossingKeepsContacts) {
 
 }  // namespace
 }  // namespace talus
+
+namespace talus {
+namespace {
+
+// Hooke with history (LIGGGHTS `model hooke` with characteristicVelocity): the linear
+// spring-dashpot with gamma_n = sqrt(4 m* k_n / (1 + (pi/ln e)^2)) restitutes exactly e.
+TEST(DemValidation, HookeRestitutionThroughTheLiggghtsForm) {
+  for (double e : {0.3, 0.8}) {
+    testing::ScriptRunner runner;
+    char script[4096];
+    std::snprintf(script, sizeof script,
+                  "units si\natom_style granular\nboundary f f f\nregion box block -0.01 0.01 -0.01 0.01 -0.01 0.01\n"
+                  "create_box 1 box\n"
+                  "fix m1 all property/global youngsModulus peratomtype 5.e9\n"
+                  "fix m2 all property/global poissonsRatio peratomtype 0.24\n"
+                  "fix m3 all property/global coefficientRestitution peratomtypepair 1 %g\n"
+                  "fix m4 all property/global coefficientFriction peratomtypepair 1 0.5\n"
+                  "fix m5 all property/global characteristicVelocity scalar 0.5\n"
+                  "pair_style gran model hooke tangential history\npair_coeff * *\n"
+                  "create_particles 1 single -0.000501 0 0 diameter constant 0.001 density 2650\n"
+                  "create_particles 1 single 0.000501 0 0 diameter constant 0.001 density 2650\n"
+                  "set atom 1 vx 0.25\nset atom 2 vx -0.25\nfix 1 all nve/sphere\ntimestep 1e-8\nrun 8000\n",
+                  e);
+    runner.run(script);
+    const Simulation& sim = runner.interpreter().simulation();
+    EXPECT_EQ(sim.neighbors.touching_count(), 0u);
+    const double measured = (sim.particles.v[testing::index_of(sim, 2)].x - sim.particles.v[testing::index_of(sim, 1)].x) / 0.5;
+    EXPECT_NEAR(measured, e, 0.01 * e) << "e = " << e;
+  }
+}
+
+}  // namespace
+}  // namespace talus
