@@ -77,13 +77,14 @@ class FixWallGran : public Fix {
   /// Carries each particle's wall history over by id (particles added, removed or moved).
   void reorder(Simulation& sim) override {
     const ParticleStore& p = sim.particles;
-    std::vector<Vec3> shear(p.size()), roll(p.size());
+    // The rolling spring history exists only with the epsd model.
+    const bool epsd = settings_.rolling == RollingModel::ElasticPlastic;
+    std::vector<Vec3> shear(p.size()), roll(epsd ? p.size() : 0);
     for (std::size_t k = 0; k < owner_.size(); ++k) {
       const long long i = p.local_index(owner_[k]);
-      if (i >= 0) {
-        shear[i] = shear_[k];
-        roll[i] = roll_[k];
-      }
+      if (i < 0) continue;
+      shear[i] = shear_[k];
+      if (epsd && k < roll_.size()) roll[i] = roll_[k];
     }
     shear_ = std::move(shear);
     roll_ = std::move(roll);
@@ -128,7 +129,7 @@ class FixWallGran : public Fix {
         candidates_.push_back(static_cast<std::uint32_t>(i));
       } else {
         shear_[i] = Vec3{};
-        roll_[i] = Vec3{};
+        if (!roll_.empty()) roll_[i] = Vec3{};
       }
     }
     normal_force_.assign(candidates_.size(), 0.0);
@@ -150,7 +151,7 @@ class FixWallGran : public Fix {
       normal_force_[k] = 0.0;
       if (distance >= p.radius[i]) {
         shear_[i] = Vec3{};
-        roll_[i] = Vec3{};
+        if (!roll_.empty()) roll_[i] = Vec3{};
         continue;
       }
       ContactState s;
@@ -163,8 +164,10 @@ class FixWallGran : public Fix {
       s.v_rel = p.v[i];
       s.w_sum = p.radius[i] * p.omega[i];
       s.w_rel = p.omega[i];
+      Vec3 no_rolling_history;
+      Vec3& roll = Rolling == RollingModel::ElasticPlastic ? roll_[i] : no_rolling_history;
       const ContactResult result = evaluate_contact<Normal, Rolling>(
-          s, coefficients_[p.type[i] - 1], settings_.characteristic_velocity, dt, shear_[i], roll_[i]);
+          s, coefficients_[p.type[i] - 1], settings_.characteristic_velocity, dt, shear_[i], roll);
       p.f[i] += result.force;
       p.torque[i] += p.radius[i] * result.lever;
       if constexpr (Rolling != RollingModel::None) p.torque[i] += result.rolling_torque;
