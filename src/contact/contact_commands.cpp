@@ -16,7 +16,8 @@ namespace {
 std::pair<int, int> checked_type_range(const std::string& text, int ntypes) {
   const auto [first, last] = parse_range(text, 1, ntypes, "type");
   if (first < 1 || last > ntypes)
-    throw ScriptError("type '" + text + "' must be in 1.." + std::to_string(ntypes) + " or a range like * or 1*2");
+    throw ScriptError("type '" + text + "' must be in 1.." + std::to_string(ntypes) +
+                      " or a range like * or 1*2");
   return {static_cast<int>(first), static_cast<int>(last)};
 }
 

@@ -59,9 +59,9 @@ namespace {
 
 /// The pair loop for one contact law. Pass 1 runs over rows (the pairs of each first particle
 /// i, owned by one thread), sums the forces on i and keeps each pair's force for its second
-/// particle; pass 2 adds those to the second particles. Both sums run in the order of the
-/// partners' global ids, so the result does not depend on the number of threads, on the
-/// memory order of the particles or on when the list was built.
+/// particle; pass 2 adds those to the second particles through their incidence lists. Both sums run in the
+/// order of the partners' global ids, so the result does not depend on the number of threads, on the memory
+/// order of the particles or on when the list was built.
 template <NormalModel Normal, RollingModel Rolling>
 void compute_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
@@ -71,7 +71,9 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   const double v_char = pair.settings().characteristic_velocity;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
 
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+// Dynamic: rows differ widely in work (a packed column beside empty base); every row writes
+// only its own pairs, so the assignment of rows to threads never changes a result.
+#pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     Vec3 force_i, torque_i;
     const Vec3 xi = P.x[i];
@@ -88,14 +90,13 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       const double r2 = norm2(del);
       const double radsum = ri + P.radius[j];
       if (r2 >= radsum * radsum) {
-        if (list.touching[p]) {  // the contact just opened: its history and its slot are cleared
+        if (list.touching[p]) {  // the contact just opened: its history and its results are cleared
           list.touching[p] = 0;
           list.shear[p] = Vec3{};
           if constexpr (Rolling == RollingModel::ElasticPlastic) list.roll[p] = Vec3{};
-          const std::uint32_t slot = list.slot_of_pair[p];
-          list.slot_force[slot] = Vec3{};
-          list.slot_lever[slot] = Vec3{};
-          if constexpr (Rolling != RollingModel::None) list.slot_rolling[slot] = Vec3{};
+          list.pair_force[p] = Vec3{};
+          list.pair_lever[p] = Vec3{};
+          if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = Vec3{};
         }
         continue;
       }
@@ -127,10 +128,9 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       force_i += result.force;
       torque_i += ri * result.lever;
       if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
-      const std::uint32_t slot = list.slot_of_pair[p];
-      list.slot_force[slot] = result.force;
-      list.slot_lever[slot] = result.lever;
-      if constexpr (Rolling != RollingModel::None) list.slot_rolling[slot] = result.rolling_torque;
+      list.pair_force[p] = result.force;
+      list.pair_lever[p] = result.lever;
+      if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = result.rolling_torque;
     }
     P.f[i] += force_i;
     P.torque[i] += torque_i;
@@ -141,9 +141,10 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
     Vec3 force, torque;
     const double radius = P.radius[k];
     for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-      force -= list.slot_force[e];  // zero for pairs not in contact
-      torque += radius * list.slot_lever[e];
-      if constexpr (Rolling != RollingModel::None) torque -= list.slot_rolling[e];
+      const std::uint32_t p = list.incidence[e];
+      force -= list.pair_force[p];  // zero for pairs not in contact
+      torque += radius * list.pair_lever[p];
+      if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
     }
     P.f[k] += force;
     P.torque[k] += torque;

@@ -37,6 +37,11 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   std::array<long long, 3> bins{};
   for (int d = 0; d < 3; ++d)
     bins[d] = std::max(1LL, static_cast<long long>(std::min(1.0e5, std::floor(domain.length(d) / bin))));
+  // The longest direction varies slowest: threads then own slabs across the long direction,
+  // and few pairs straddle two threads' particles.
+  std::array<int, 3> dims{0, 1, 2};
+  std::sort(dims.begin(), dims.end(), [&](int a, int b) { return domain.length(a) > domain.length(b); });
+  const int slow = dims[0], middle = dims[1], fast = dims[2];
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::array<long long, 3> b{};
@@ -44,7 +49,7 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
       b[d] = std::clamp(
           static_cast<long long>(std::floor((particles.x[i][d] - domain.lo[d]) / domain.length(d) * bins[d])),
           0LL, bins[d] - 1);
-    key[i] = static_cast<std::uint64_t>((b[2] * bins[1] + b[1]) * bins[0] + b[0]);
+    key[i] = static_cast<std::uint64_t>((b[slow] * bins[middle] + b[middle]) * bins[fast] + b[fast]);
   }
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
@@ -198,9 +203,9 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   touching.assign(pairs, 0);
   shear.assign(pairs, Vec3{});
   roll.assign(rolling ? pairs : 0, Vec3{});
-  slot_force.assign(pairs, Vec3{});
-  slot_lever.assign(pairs, Vec3{});
-  slot_rolling.assign(rolling ? pairs : 0, Vec3{});
+  pair_force.assign(pairs, Vec3{});
+  pair_lever.assign(pairs, Vec3{});
+  pair_rolling.assign(rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
@@ -237,9 +242,6 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
         incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k]),
         incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k + 1]),
         [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
-
-  slot_of_pair.resize(pairs);
-  for (std::size_t e = 0; e < pairs; ++e) slot_of_pair[incidence[e]] = static_cast<std::uint32_t>(e);
 
   x_at_build_ = particles.x;
   ids_at_build_ = particles.id;

@@ -26,7 +26,8 @@ struct NeighborSettings {
 };
 
 /// The order that puts particles in the same spatial bin next to each other in memory (bins
-/// of width `bin`, x fastest), for cache-friendly pair loops.
+/// of width `bin`, the longest box direction varying slowest), for cache-friendly pair loops
+/// and thread slabs that few pairs cross.
 std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin);
 
 /// The pair list with its contact history.
@@ -49,11 +50,10 @@ class NeighborList {
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
-  // What each pair gives its second particle, stored at the pair's slot in that particle's
-  // incidence list so that the accumulation pass reads memory in order. A slot is zero while
-  // its pair is not in contact. slot_rolling is empty without rolling resistance.
-  std::vector<std::uint32_t> slot_of_pair;
-  std::vector<Vec3> slot_force, slot_lever, slot_rolling;
+  // What each pair gives its second particle, written by the row that owns the pair (no two
+  // threads write the same cache line) and read through the incidence lists. Zero while the
+  // pair is not in contact. pair_rolling is empty without rolling resistance.
+  std::vector<Vec3> pair_force, pair_lever, pair_rolling;
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
   std::vector<std::uint32_t> row_offset;
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are

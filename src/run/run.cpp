@@ -239,11 +239,9 @@ void run_steps(Interpreter& in, long long steps) {
         std::fill(sim.particles.frozen.begin(), sim.particles.frozen.end(), std::uint8_t{0});
         for (auto& fix : sim.fixes) fix->setup(sim);
       }
-      {
-        if (sim.step - sim.last_sort_step >= kSortInterval) sort_particles(sim);
-        sim.neighbors.build(sim.particles, sim.domain, neighbor.skin, uses_rolling(sim));
-        last_build = sim.step;
-      }
+      if (sim.step - sim.last_sort_step >= kSortInterval) sort_particles(sim);
+      sim.neighbors.build(sim.particles, sim.domain, neighbor.skin, uses_rolling(sim));
+      last_build = sim.step;
     }
     compute_forces(sim);
     for (auto& fix : sim.fixes) fix->final_integrate(sim);
