@@ -13,12 +13,6 @@ Fix* Simulation::find_fix(const std::string& id) const {
   return nullptr;
 }
 
-Vec3 Simulation::gravity() const {
-  for (const auto& fix : fixes)
-    if (const auto g = fix->gravity()) return *g;
-  return Vec3{};
-}
-
 void Simulation::require_box(const std::string& what) const {
   if (!domain.created) throw ScriptError(what + " needs the box: use create_box or read_data first");
 }

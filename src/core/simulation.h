@@ -63,8 +63,6 @@ struct Simulation {
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;
-  /// The gravitational acceleration of the first fix gravity (zero when none).
-  [[nodiscard]] Vec3 gravity() const;
   /// Throws ScriptError unless the box exists (`what` names the command that needs it).
   void require_box(const std::string& what) const;
 };

@@ -41,8 +41,6 @@ class Fix {
   virtual void on_remove(Simulation&) {}
   /// Value for `f_ID` in expressions and thermo (nullopt: the fix has none).
   [[nodiscard]] virtual std::optional<double> scalar(const Simulation&) const { return std::nullopt; }
-  /// The acceleration a gravity fix applies (nullopt for every other fix).
-  [[nodiscard]] virtual std::optional<Vec3> gravity() const { return std::nullopt; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
 

@@ -71,7 +71,6 @@ class FixGravity : public Fix {
     acceleration_ = (magnitude_ / length) * direction;
   }
   const char* style() const override { return "gravity"; }
-  std::optional<Vec3> gravity() const override { return acceleration_; }
 
   void post_force(Simulation& sim) override {
     ParticleStore& p = sim.particles;

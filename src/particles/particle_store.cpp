@@ -119,8 +119,4 @@ long long ParticleStore::local_index(Id global_id) const {
   return it == index_of_.end() ? -1 : static_cast<long long>(it->second);
 }
 
-void ParticleStore::clear() {
-  remove_if(std::vector<bool>(size(), true));
-}
-
 }  // namespace talus

@@ -32,7 +32,6 @@ class ParticleStore {
   [[nodiscard]] Id max_id() const;
   /// Local index of a global id, or -1. Rebuilt on demand after changes.
   [[nodiscard]] long long local_index(Id global_id) const;
-  void clear();
 
   // Per-particle fields, all of length size().
   std::vector<Id> id;
