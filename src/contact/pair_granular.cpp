@@ -71,9 +71,9 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   const double v_char = pair.settings().characteristic_velocity;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
 
-// Dynamic: rows differ widely in work (a packed column beside empty base); every row writes
-// only its own pairs, so the assignment of rows to threads never changes a result.
-#pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMinimum)
+// Every row writes only its own pairs, so the assignment of rows to threads never changes a
+// result; the spatial sort makes the static slabs evenly loaded.
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     Vec3 force_i, torque_i;
     const Vec3 xi = P.x[i];

@@ -37,10 +37,11 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   std::array<long long, 3> bins{};
   for (int d = 0; d < 3; ++d)
     bins[d] = std::max(1LL, static_cast<long long>(std::min(1.0e5, std::floor(domain.length(d) / bin))));
-  // The longest direction varies slowest: threads then own slabs across the long direction,
-  // and few pairs straddle two threads' particles.
+  // The shortest direction varies slowest: each thread's share of the particles (a contiguous
+  // range) is then a slab that spans the long directions, so a flow that sits in one part of
+  // a long box is still shared evenly between threads.
   std::array<int, 3> dims{0, 1, 2};
-  std::sort(dims.begin(), dims.end(), [&](int a, int b) { return domain.length(a) > domain.length(b); });
+  std::sort(dims.begin(), dims.end(), [&](int a, int b) { return domain.length(a) < domain.length(b); });
   const int slow = dims[0], middle = dims[1], fast = dims[2];
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {

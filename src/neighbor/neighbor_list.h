@@ -26,8 +26,8 @@ struct NeighborSettings {
 };
 
 /// The order that puts particles in the same spatial bin next to each other in memory (bins
-/// of width `bin`, the longest box direction varying slowest), for cache-friendly pair loops
-/// and thread slabs that few pairs cross.
+/// of width `bin`, the shortest box direction varying slowest), for cache-friendly pair loops
+/// and evenly loaded thread slabs.
 std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin);
 
 /// The pair list with its contact history.
