@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "neighbor/neighbor_list.h"
+
+namespace talus {
+namespace {
+
+/// Three spheres of radius 0.5 on the x axis at 0, 1.05 and 2.2, plus one far away.
+ParticleStore line_of_spheres() {
+  ParticleStore p;
+  p.add(7, 1, 1.0, 1000.0, {0.0, 5.0, 5.0});
+  p.add(3, 1, 1.0, 1000.0, {1.05, 5.0, 5.0});
+  p.add(9, 1, 1.0, 1000.0, {2.2, 5.0, 5.0});
+  p.add(4, 1, 1.0, 1000.0, {8.0, 5.0, 5.0});
+  return p;
+}
+
+Domain box(bool periodic_x) {
+  Domain d;
+  d.created = true;
+  d.ntypes = 1;
+  d.lo = {0, 0, 0};
+  d.hi = {10, 10, 10};
+  d.periodic = {periodic_x, false, false};
+  return d;
+}
+
+TEST(NeighborList, PairsWithinSkinWithTheSmallerIdFirst) {
+  const ParticleStore p = line_of_spheres();
+  NeighborList list;
+  list.build(p, box(false), 0.1);
+  // Gaps: 0-1: 0.05 (in the skin), 1-2: 0.15 (outside), 0-3 and others far.
+  ASSERT_EQ(list.pair_count(), 1u);
+  EXPECT_EQ(p.id[list.first[0]], 3);  // ids 7 and 3: 3 is first
+  EXPECT_EQ(p.id[list.second[0]], 7);
+  EXPECT_EQ(list.row_offset[1] - list.row_offset[0], 0u);
+  EXPECT_EQ(list.incidence_offset[1] - list.incidence_offset[0], 1u);  // id 7 is second
+}
+
+TEST(NeighborList, PeriodicImagesAreNeighbours) {
+  ParticleStore p;
+  p.add(1, 1, 1.0, 1000.0, {0.4, 5.0, 5.0});
+  p.add(2, 1, 1.0, 1000.0, {9.65, 5.0, 5.0});  // 0.75 apart across x = 0: overlapping by 0.25
+  NeighborList list;
+  list.build(p, box(true), 0.1);
+  EXPECT_EQ(list.pair_count(), 1u);
+  NeighborList closed;
+  closed.build(p, box(false), 0.1);
+  EXPECT_EQ(closed.pair_count(), 0u);
+}
+
+TEST(NeighborList, HistoryFollowsIdsThroughReorderingAndDeletion) {
+  ParticleStore p = line_of_spheres();
+  NeighborList list;
+  list.build(p, box(false), 0.1);
+  list.touching[0] = 1;
+  list.shear[0] = Vec3{1e-6, 2e-6, 0};  // seen from id 3 (first)
+  // Reverse the memory order and delete id 9: the pair (3, 7) keeps its history.
+  p.permute({3, 2, 1, 0});
+  std::vector<bool> doomed(p.size(), false);
+  doomed[static_cast<std::size_t>(p.local_index(9))] = true;
+  p.remove_if(doomed);
+  list.build(p, box(false), 0.1);
+  ASSERT_EQ(list.pair_count(), 1u);
+  EXPECT_EQ(p.id[list.first[0]], 3);
+  EXPECT_EQ(list.touching[0], 1);
+  EXPECT_EQ(list.shear[0].x, 1e-6);
+  EXPECT_EQ(list.shear[0].y, 2e-6);
+}
+
+TEST(NeighborList, RebuildNeededAfterHalfTheSkin) {
+  ParticleStore p = line_of_spheres();
+  const Domain d = box(false);
+  NeighborList list;
+  list.build(p, d, 0.1);
+  p.x[3].x += 0.049;
+  EXPECT_FALSE(list.moved_too_far(p, d));
+  p.x[3].x += 0.002;
+  EXPECT_TRUE(list.moved_too_far(p, d));
+  p.x[3].x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(list.moved_too_far(p, d));  // a NaN always forces the check
+}
+
+TEST(NeighborList, SpatialOrderGroupsNearbyParticles) {
+  const ParticleStore p = line_of_spheres();
+  const auto order = spatial_order(p, box(false), 2.0);
+  ASSERT_EQ(order.size(), 4u);
+  // All four share y and z; along x the bins are 0, 0, 1, 4 (width 2): memory order by x.
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{0, 1, 2, 3}));
+}
+
+}  // namespace
+}  // namespace talus
