@@ -30,11 +30,15 @@ void Output::set_screen_stream(std::ostream* stream) {
 }
 
 void Output::open_log(const std::string& path, bool append) {
-  if (log_) log_->flush();
-  log_.reset();
-  if (path == "none") return;
+  if (path == "none") {
+    if (log_) log_->flush();
+    log_.reset();
+    return;
+  }
+  // Open the new file first: when it cannot be opened, the old log stays open and gets the error.
   auto file = std::make_unique<std::ofstream>(path, append ? std::ios::app : std::ios::trunc);
   if (!*file) throw ScriptError("cannot open log file '" + path + "'");
+  if (log_) log_->flush();
   log_ = std::move(file);
 }
 

@@ -257,3 +257,20 @@ TEST(InterpreterErrors, SafeModeRefusesShellAndFiles) {
 
 }  // namespace
 }  // namespace talus
+
+namespace talus {
+namespace {
+
+TEST(Interpreter, UnopenableLogKeepsTheOldLog) {
+  TempDir dir;
+  const std::string log = dir.file("log.first");
+  testing::ScriptRunner runner;
+  runner.run("log " + log + "\n");
+  EXPECT_THAT(runner.error_of("log /nonexistent/dir/log.x\n"), ::testing::HasSubstr("cannot open log file"));
+  runner.run("print \"still logged\"\n");
+  runner.interpreter().output().flush();
+  EXPECT_THAT(read_file(log), ::testing::HasSubstr("still logged"));
+}
+
+}  // namespace
+}  // namespace talus
