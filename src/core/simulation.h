@@ -30,6 +30,14 @@ struct ThermoSettings {
   bool normalize = false;
 };
 
+/// Timing of the current run, read by the cpu and spcpu keywords.
+struct RunClock {
+  double run_start = 0.0;          ///< wall clock seconds at the start of the run
+  double last_output = 0.0;        ///< wall clock seconds at the previous thermo line
+  long long last_output_step = 0;  ///< step of the previous thermo line
+  long long run_start_step = 0;
+};
+
 /// Everything `clear` resets. Variables are not part of it: they survive `clear`, as in LAMMPS.
 struct Simulation {
   Simulation();
@@ -48,6 +56,7 @@ struct Simulation {
   NeighborList neighbors;
   std::vector<std::unique_ptr<Fix>> fixes;
   ThermoSettings thermo;
+  RunClock clock;
   std::vector<std::unique_ptr<Dump>> dumps;
 
   double dt = 1.0e-8;  ///< s (LAMMPS default for SI units)

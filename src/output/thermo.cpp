@@ -35,16 +35,11 @@ bool is_integer_keyword(const std::string& keyword) {
   return keyword == "step" || keyword == "elapsed" || keyword == "atoms";
 }
 
-/// The clock of the run in progress, shared by the expression keywords (cpu, spcpu).
-RunClock& active_clock() {
-  static RunClock clock;
-  return clock;
-}
-
 }  // namespace
 
-double thermo_value(Interpreter& in, const std::string& keyword, const RunClock& clock) {
+double thermo_value(Interpreter& in, const std::string& keyword) {
   Simulation& sim = in.simulation();
+  const RunClock& clock = sim.clock;
   const double atoms = static_cast<double>(sim.particles.size());
   double value = 0.0;
   if (keyword == "step") return static_cast<double>(sim.step);
@@ -92,10 +87,10 @@ void print_thermo_header(Interpreter& in) {
   in.output().print(line);
 }
 
-void print_thermo_line(Interpreter& in, RunClock& clock) {
+void print_thermo_line(Interpreter& in) {
   std::string line;
   for (const auto& keyword : in.simulation().thermo.keywords) {
-    const double value = thermo_value(in, keyword, clock);
+    const double value = thermo_value(in, keyword);
     char cell[64];
     if (is_integer_keyword(keyword))
       std::snprintf(cell, sizeof cell, "%10lld ", static_cast<long long>(value));
@@ -106,9 +101,9 @@ void print_thermo_line(Interpreter& in, RunClock& clock) {
   line.back() = '\n';
   in.output().print(line);
   if (in.simulation().thermo.flush) in.output().flush();
+  RunClock& clock = in.simulation().clock;
   clock.last_output = wall_seconds();
   clock.last_output_step = in.simulation().step;
-  active_clock() = clock;
 }
 
 void register_thermo_commands(Interpreter& interpreter) {
@@ -141,7 +136,7 @@ void register_thermo_commands(Interpreter& interpreter) {
   interpreter.on_clear([](Interpreter& in) {
     for (const char* keyword : {"step", "elapsed", "time", "dt", "atoms", "ke", "erot", "cpu", "spcpu"}) {
       const std::string name = keyword;
-      in.evaluator().add_keyword(name, [&in, name] { return thermo_value(in, name, active_clock()); });
+      in.evaluator().add_keyword(name, [&in, name] { return thermo_value(in, name); });
     }
   });
 }

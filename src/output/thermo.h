@@ -12,14 +12,6 @@ namespace talus {
 class Interpreter;
 struct Simulation;
 
-/// Timing of the current run, read by the cpu and spcpu keywords.
-struct RunClock {
-  double run_start = 0.0;          ///< wall clock seconds at the start of the run
-  double last_output = 0.0;        ///< wall clock seconds at the previous thermo line
-  long long last_output_step = 0;  ///< step of the previous thermo line
-  long long run_start_step = 0;
-};
-
 /// Total translational kinetic energy sum 1/2 m v^2 (J).
 double kinetic_energy(const Simulation& sim);
 /// Total rotational kinetic energy sum 1/2 I w^2 (J).
@@ -28,13 +20,13 @@ double rotational_energy(const Simulation& sim);
 double wall_seconds();
 
 /// Value of one thermo keyword.
-double thermo_value(Interpreter& in, const std::string& keyword, const RunClock& clock);
+double thermo_value(Interpreter& in, const std::string& keyword);
 /// Checks that every keyword is known (at thermo_style time).
 void check_thermo_keywords(Interpreter& in, const std::vector<std::string>& keywords);
 /// Prints the header line and returns it.
 void print_thermo_header(Interpreter& in);
-/// Prints one line of values.
-void print_thermo_line(Interpreter& in, RunClock& clock);
+/// Prints one line of values (and marks the time of it for spcpu).
+void print_thermo_line(Interpreter& in);
 
 /// Registers thermo, thermo_style, thermo_modify and the thermo keywords in expressions.
 void register_thermo_commands(Interpreter& interpreter);

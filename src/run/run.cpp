@@ -212,13 +212,13 @@ void run_steps(Interpreter& in, long long steps) {
     sim.dt = 0.0;
     compute_forces(sim);
   }
-  RunClock clock;
+  RunClock& clock = sim.clock;
   clock.run_start = wall_seconds();
   clock.last_output = clock.run_start;
   clock.run_start_step = sim.step;
   clock.last_output_step = sim.step;
   print_thermo_header(in);
-  print_thermo_line(in, clock);
+  print_thermo_line(in);
   for (auto& dump : sim.dumps) dump->maybe_write(sim);
   Progress progress(in, steps);
   const NeighborSettings& neighbor = sim.neighbor_settings;
@@ -245,8 +245,7 @@ void run_steps(Interpreter& in, long long steps) {
     }
     compute_forces(sim);
     for (auto& fix : sim.fixes) fix->final_integrate(sim);
-    if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps)
-      print_thermo_line(in, clock);
+    if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in);
     for (auto& dump : sim.dumps) dump->maybe_write(sim);
     progress.update(k);
   }
