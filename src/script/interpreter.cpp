@@ -115,7 +115,7 @@ void Interpreter::run_sources() {
       } catch (const ScriptError&) {
         continue;
       }
-      if (words.size() >= 2 && words[0] == "label" && words[1] == label_wanted_) label_wanted_.clear();
+      if (words.size() == 2 && words[0] == "label" && words[1] == label_wanted_) label_wanted_.clear();
       continue;
     }
     execute(text);
