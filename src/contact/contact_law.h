@@ -73,6 +73,20 @@ struct ContactSettings {
   double characteristic_velocity = 0.0;  ///< Hooke only, m/s
 };
 
+/// Hooke normal stiffness from a characteristic speed V (LIGGGHTS `model hooke`):
+/// k_n = 16/15 sqrt(R*) Y* (15 m* V^2 / (16 sqrt(R*) Y*))^(1/5).
+inline double hooke_stiffness(const PairCoefficients& c, double r_eff, double m_eff,
+                              double characteristic_velocity) {
+  const double root_r = std::sqrt(r_eff);
+  const double v2 = characteristic_velocity * characteristic_velocity;
+  return 16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
+}
+
+/// Effective mass m* from 1/m* = 1/m_i + 1/m_j (a frozen particle passes 1/m = 0).
+inline double effective_mass(double inverse_mass_i, double inverse_mass_j) {
+  return 1.0 / (inverse_mass_i + inverse_mass_j);
+}
+
 /// Evaluates one contact and updates its history (`shear` = xi, `roll` = epsd spring torque).
 template <NormalModel Normal, RollingModel Rolling>
 inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficients& c,
@@ -87,9 +101,7 @@ inline ContactResult evaluate_contact(const ContactState& s, const PairCoefficie
     gamma_n = c.damping_n * root_mass;
     gamma_t = c.damping_t * root_mass;
   } else {
-    const double root_r = std::sqrt(s.r_eff);
-    const double v2 = characteristic_velocity * characteristic_velocity;
-    kn = 16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * s.m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
+    kn = hooke_stiffness(c, s.r_eff, s.m_eff, characteristic_velocity);
     kt = kn;
     gamma_n = std::sqrt(4.0 * s.m_eff * kn / c.hooke_damping);
     gamma_t = gamma_n;

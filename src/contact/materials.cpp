@@ -49,35 +49,33 @@ void MaterialTable::set_poisson(int type, double value) {
   poisson_[type - 1] = value;
 }
 
-void MaterialTable::set_restitution(int i, int j, double value) {
+void MaterialTable::set_symmetric(std::vector<double>& table, int i, int j, double value) {
   check_type(i);
   check_type(j);
+  table[pair(i, j)] = table[pair(j, i)] = value;
+}
+
+void MaterialTable::set_restitution(int i, int j, double value) {
   if (!(value > 0.0 && value <= 1.0))
     throw ScriptError("restitution must be in (0, 1], got " + format_default(value));
-  restitution_[pair(i, j)] = restitution_[pair(j, i)] = value;
+  set_symmetric(restitution_, i, j, value);
 }
 
 void MaterialTable::set_friction(int i, int j, double value) {
-  check_type(i);
-  check_type(j);
   if (!(value >= 0.0)) throw ScriptError("friction coefficient must be >= 0, got " + format_default(value));
-  friction_[pair(i, j)] = friction_[pair(j, i)] = value;
+  set_symmetric(friction_, i, j, value);
 }
 
 void MaterialTable::set_rolling_friction(int i, int j, double value) {
-  check_type(i);
-  check_type(j);
   if (!(value >= 0.0))
     throw ScriptError("rolling friction coefficient must be >= 0, got " + format_default(value));
-  rolling_friction_[pair(i, j)] = rolling_friction_[pair(j, i)] = value;
+  set_symmetric(rolling_friction_, i, j, value);
 }
 
 void MaterialTable::set_rolling_damping(int i, int j, double value) {
-  check_type(i);
-  check_type(j);
   if (!(value >= 0.0))
     throw ScriptError("rolling viscous damping must be >= 0, got " + format_default(value));
-  rolling_damping_[pair(i, j)] = rolling_damping_[pair(j, i)] = value;
+  set_symmetric(rolling_damping_, i, j, value);
 }
 
 void MaterialTable::check_complete(bool rolling, bool needs_damping) const {

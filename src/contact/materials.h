@@ -39,6 +39,8 @@ class MaterialTable {
     return static_cast<std::size_t>((i - 1) * ntypes_ + (j - 1));
   }
   void check_type(int type) const;
+  /// Checks both types and stores value for (i, j) and (j, i).
+  void set_symmetric(std::vector<double>& table, int i, int j, double value);
   int ntypes_ = 0;
   std::vector<double> youngs_, poisson_;
   std::vector<double> restitution_, friction_, rolling_friction_, rolling_damping_;

@@ -108,7 +108,7 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       s.r_eff = ri * P.radius[j] / radsum;
       // 1/m* = 1/m_i + 1/m_j, a frozen particle counting as infinitely heavy (1/m = 0).
       const double inv_j = P.frozen[j] ? 0.0 : P.inv_mass[j];
-      s.m_eff = 1.0 / (inv_i + inv_j);
+      s.m_eff = effective_mass(inv_i, inv_j);
       if constexpr (Rolling == RollingModel::ElasticPlastic) {
         // I_r: effective rolling inertia, 1/I_r = sum over the two spheres of 1/(I + m r^2)
         // with I + m r^2 = 1.4 m r^2 for a solid sphere.
@@ -160,6 +160,8 @@ void dispatch_rolling(Simulation& sim, const PairGranular& pair) {
   }
 }
 
+}  // namespace
+
 RollingModel parse_rolling(const std::string& word) {
   if (word == "cdt") return RollingModel::ConstantTorque;
   if (word == "epsd") return RollingModel::ElasticPlastic;
@@ -168,6 +170,8 @@ RollingModel parse_rolling(const std::string& word) {
       "rolling friction model must be cdt, epsd or off (epsd2 and epsd3 are not offered), got '" + word +
       "'");
 }
+
+namespace {
 
 /// LIGGGHTS form: gran model hertz|hooke tangential history [rolling_friction cdt|epsd|off]
 /// [cohesion off] [surface default].
@@ -236,13 +240,9 @@ double PairGranular::elastic_energy(const Simulation& sim) const {
       energy += 8.0 / 15.0 * c.y_star * std::sqrt(r_eff) * std::pow(delta, 2.5);
       kt = 8.0 * c.g_star * std::sqrt(r_eff * delta);
     } else {
-      const double m_eff = P.frozen[i]
-                               ? P.mass[j]
-                               : (P.frozen[j] ? P.mass[i] : P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]));
-      const double v2 = settings_.characteristic_velocity * settings_.characteristic_velocity;
-      const double root_r = std::sqrt(r_eff);
-      const double kn =
-          16.0 / 15.0 * root_r * c.y_star * std::pow(15.0 * m_eff * v2 / (16.0 * root_r * c.y_star), 0.2);
+      const double m_eff =
+          effective_mass(P.frozen[i] ? 0.0 : P.inv_mass[i], P.frozen[j] ? 0.0 : P.inv_mass[j]);
+      const double kn = hooke_stiffness(c, r_eff, m_eff, settings_.characteristic_velocity);
       energy += 0.5 * kn * delta * delta;
       kt = kn;
     }

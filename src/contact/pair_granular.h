@@ -49,6 +49,9 @@ class PairGranular {
   std::vector<PairCoefficients> table_;
 };
 
+/// The rolling model named `cdt`, `epsd` or `off` (pair_style and fix wall/gran).
+RollingModel parse_rolling(const std::string& word);
+
 /// Builds the pair style named by the first word of `pair_style`'s arguments.
 using PairRegistry = Registry<PairGranular, Arguments&>;
 PairRegistry make_pair_registry();

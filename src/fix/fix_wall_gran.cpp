@@ -30,10 +30,7 @@ class FixWallGran : public Fix {
       } else if (keyword == "tangential") {
         c.args.keyword("wall tangential model (only history is offered)", {"history"});
       } else if (keyword == "rolling_friction") {
-        const std::string rolling = c.args.keyword("wall rolling_friction model", {"cdt", "epsd", "off"});
-        rolling_ = rolling == "cdt"   ? RollingModel::ConstantTorque
-                   : rolling == "off" ? RollingModel::None
-                                      : RollingModel::ElasticPlastic;
+        rolling_ = parse_rolling(c.args.word("wall rolling_friction model"));
         have_rolling_ = true;
       } else if (keyword == "cohesion") {
         c.args.keyword("wall cohesion model (only off is offered)", {"off"});
