@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "compute/compute.h"
 #include "contact/contact_commands.h"
 #include "core/error.h"
 #include "core/output.h"
@@ -28,6 +29,7 @@ void register_builtin_commands(Interpreter& interpreter) {
   register_create_particles(interpreter);
   register_contact_commands(interpreter);
   register_fix_commands(interpreter);
+  register_compute_commands(interpreter);
   register_thermo_commands(interpreter);
   register_dump_commands(interpreter);
   register_run_commands(interpreter);

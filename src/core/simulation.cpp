@@ -7,6 +7,12 @@ namespace talus {
 Simulation::Simulation() = default;
 Simulation::~Simulation() = default;
 
+Compute* Simulation::find_compute(const std::string& id) const {
+  for (const auto& compute : computes)
+    if (compute->id() == id) return compute.get();
+  return nullptr;
+}
+
 Fix* Simulation::find_fix(const std::string& id) const {
   for (const auto& fix : fixes)
     if (fix->id() == id) return fix.get();

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "compute/compute.h"
 #include "contact/materials.h"
 #include "contact/pair_granular.h"
 #include "core/domain.h"
@@ -55,6 +56,7 @@ struct Simulation {
   NeighborSettings neighbor_settings;
   NeighborList neighbors;
   std::vector<std::unique_ptr<Fix>> fixes;
+  std::vector<std::unique_ptr<Compute>> computes;
   ThermoSettings thermo;
   RunClock clock;
   std::vector<std::unique_ptr<Dump>> dumps;
@@ -66,12 +68,16 @@ struct Simulation {
   /// command that may change the state clears it, so the next run recomputes them; a run that
   /// continues the previous one does not, which keeps `run N; run M` identical to `run N+M`.
   bool forces_current = false;
-  long long lost = 0;
-  long long last_sort_step = -1;  ///< step of the last spatial sort of the particles   ///< particles deleted
-                                  ///< after leaving the box (thermo_modify lost ignore)
+  long long lost = 0;             ///< particles deleted after leaving the box (thermo_modify lost ignore)
+  long long last_sort_step = -1;  ///< step of the last spatial sort of the particles
+  /// Advances whenever the particles may have changed (each run step, each state-changing
+  /// command): computes cache their sums against it.
+  long long state_version = 0;
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;
+  /// The compute with this id, or nullptr.
+  [[nodiscard]] Compute* find_compute(const std::string& id) const;
   /// Throws ScriptError unless the box exists (`what` names the command that needs it).
   void require_box(const std::string& what) const;
 };

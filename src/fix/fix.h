@@ -14,6 +14,7 @@
 namespace talus {
 
 struct Simulation;
+class Interpreter;
 
 /// Base of every fix style.
 class Fix {
@@ -35,12 +36,20 @@ class Fix {
   virtual void post_force(Simulation&) {}
   /// Second half kick.
   virtual void final_integrate(Simulation&) {}
+  /// At the end of every step, after the computes' own end_of_step (output and averaging fixes).
+  virtual void end_of_step(Simulation&) {}
   /// After the particles were reordered in memory (per-particle state must follow the ids).
   virtual void reorder(Simulation&) {}
   /// When the fix is removed (`unfix`).
   virtual void on_remove(Simulation&) {}
   /// Value for `f_ID` in expressions and thermo (nullopt: the fix has none).
   [[nodiscard]] virtual std::optional<double> scalar(const Simulation&) const { return std::nullopt; }
+  /// The acceleration this fix applies to its group, for styles that are a gravity field.
+  [[nodiscard]] virtual std::optional<Vec3> gravity() const { return std::nullopt; }
+  /// Entry `index` (1-based) of the fix's vector for `f_ID[i]` (nullopt: no such entry).
+  [[nodiscard]] virtual std::optional<double> vector_value(const Simulation&, std::size_t) const {
+    return std::nullopt;
+  }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
 
@@ -57,6 +66,7 @@ struct FixContext {
   unsigned group_bit;
   Arguments& args;
   Simulation& sim;
+  Interpreter& interpreter;  ///< for fixes that evaluate expressions or print (ave/time, print)
 };
 
 using FixRegistry = Registry<Fix, FixContext&>;

@@ -17,7 +17,7 @@ void register_fix_commands(Interpreter& interpreter) {
     const unsigned bit = sim.groups.bit(group);
     std::vector<std::string> rest = args.rest();
     Arguments style_args("fix " + style, rest);
-    FixContext context{id, group, bit, style_args, sim};
+    FixContext context{id, group, bit, style_args, sim, in};
     std::unique_ptr<Fix> fix = registry.create(style, context);
     style_args.finish();
     // Redefining an existing ID replaces that fix in place, as in LAMMPS.
@@ -49,7 +49,22 @@ void register_fix_commands(Interpreter& interpreter) {
     in.evaluator().add_reference("f_", [&in](const std::string& id, const std::string& index) {
       const Fix* fix = in.simulation().find_fix(id);
       if (fix == nullptr) throw ScriptError("f_" + id + ": no fix with ID '" + id + "'");
-      if (!index.empty()) throw ScriptError("f_" + id + "[" + index + "]: fix " + id + " has no vector");
+      if (!index.empty()) {
+        long long entry = 0;
+        try {
+          std::size_t used = 0;
+          entry = std::stoll(index, &used);
+          if (used != index.size()) entry = 0;
+        } catch (const std::exception&) {
+          entry = 0;
+        }
+        const auto value =
+            entry > 0 ? fix->vector_value(in.simulation(), static_cast<std::size_t>(entry)) : std::nullopt;
+        if (!value)
+          throw ScriptError("f_" + id + "[" + index + "]: fix " + fix->style() + " has no vector entry " +
+                            index);
+        return *value;
+      }
       const auto value = fix->scalar(in.simulation());
       if (!value) throw ScriptError("f_" + id + ": fix " + fix->style() + " has no scalar value");
       return *value;

@@ -7,6 +7,7 @@
 #include "core/simulation.h"
 #include "core/strings.h"
 #include "fix/fix.h"
+#include "fix/fix_output.h"
 #include "fix/fix_wall_gran.h"
 
 namespace talus {
@@ -82,6 +83,9 @@ class FixGravity : public Fix {
   }
   std::optional<double> scalar(const Simulation&) const override {
     return norm(acceleration_);
+  }
+  std::optional<Vec3> gravity() const override {
+    return acceleration_;
   }
 
  private:
@@ -233,6 +237,8 @@ FixRegistry make_fix_registry() {
   registry.add("viscous", make<FixViscous>);
   registry.add("property/global", make<FixPropertyGlobal>);
   registry.add("wall/gran", make_wall_gran);
+  registry.add("ave/time", make_fix_ave_time);
+  registry.add("print", make_fix_print);
   return registry;
 }
 

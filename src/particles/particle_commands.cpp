@@ -96,6 +96,9 @@ void group(Interpreter& in, Arguments& args) {
     for (const auto& fix : sim.fixes)
       if (fix->group() == id)
         throw ScriptError("group '" + id + "' is used by fix " + fix->id() + "; unfix it first");
+    for (const auto& compute : sim.computes)
+      if (compute->group() == id)
+        throw ScriptError("group '" + id + "' is used by compute " + compute->id() + "; uncompute it first");
     for (auto& mask : p.mask) mask &= ~bit;
     sim.groups.remove(id);
     return;

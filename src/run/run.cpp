@@ -171,6 +171,18 @@ class Progress {
   bool terminal_ = false, shown_ = false;
 };
 
+/// The collapse summary block: what each compute reports at the end of a run.
+void print_summary(Interpreter& in) {
+  Simulation& sim = in.simulation();
+  std::vector<std::string> lines;
+  for (auto& compute : sim.computes) compute->end_of_run(sim, lines);
+  if (lines.empty()) return;
+  std::string block = "Collapse summary at step " + std::to_string(sim.step) +
+                      ", t = " + format_number("%.6g", sim.time) + " s:\n";
+  for (const auto& line : lines) block += "  " + line + "\n";
+  in.output().print(block);
+}
+
 void setup_run(Interpreter& in) {
   Simulation& sim = in.simulation();
   sim.require_box("run");
@@ -189,6 +201,7 @@ void setup_run(Interpreter& in) {
   if (!integrated && sim.particles.size() > 0)
     in.output().warning("no fix integrates the particles (fix nve/sphere)");
   for (auto& x : sim.particles.x) sim.domain.wrap(x);
+  ++sim.state_version;  // wrapped positions, frozen velocities, removed particles
   sort_particles(sim);
   sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin, uses_rolling(sim));
   report_time_steps(in);
@@ -219,6 +232,9 @@ void run_steps(Interpreter& in, long long steps) {
   clock.last_output_step = sim.step;
   print_thermo_header(in);
   print_thermo_line(in);
+  // Output fixes see the first state of a run as LAMMPS's setup does (each guards against
+  // writing the same step twice when one run continues another).
+  for (auto& fix : sim.fixes) fix->end_of_step(sim);
   for (auto& dump : sim.dumps) dump->maybe_write(sim);
   Progress progress(in, steps);
   const NeighborSettings& neighbor = sim.neighbor_settings;
@@ -245,6 +261,9 @@ void run_steps(Interpreter& in, long long steps) {
     }
     compute_forces(sim);
     for (auto& fix : sim.fixes) fix->final_integrate(sim);
+    ++sim.state_version;
+    for (auto& compute : sim.computes) compute->end_of_step(sim);
+    for (auto& fix : sim.fixes) fix->end_of_step(sim);
     if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in);
     for (auto& dump : sim.dumps) dump->maybe_write(sim);
     progress.update(k);
@@ -264,6 +283,7 @@ void run_steps(Interpreter& in, long long steps) {
       sim.neighbors.builds() - builds_before, sim.neighbors.pair_count(), sim.neighbors.touching_count());
   in.output().print(line);
   if (sim.lost > 0) in.output().print("Lost particles so far: " + std::to_string(sim.lost) + "\n");
+  print_summary(in);
 }
 
 void register_run_commands(Interpreter& interpreter) {

@@ -184,8 +184,15 @@ void Interpreter::dispatch(std::vector<std::string> words) {
   const auto it = commands_.find(name);
   if (it == commands_.end()) throw ScriptError(unknown_name_message("command", name, command_names()));
   Arguments arguments(name, std::vector<std::string>(words.begin() + 1, words.end()));
-  if (it->second.effect == Effect::ChangesState) simulation_->forces_current = false;
+  const bool changes_state = it->second.effect == Effect::ChangesState;
+  if (changes_state) {
+    simulation_->forces_current = false;
+    ++simulation_->state_version;
+  }
   it->second.handler(*this, arguments);
+  // Also after: the command may have read a compute (through a variable) before changing the
+  // particles, and that cached value must not pass for the new state.
+  if (changes_state) ++simulation_->state_version;
 }
 
 bool Interpreter::evaluate_condition(const std::string& condition) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "compute/compute.h"
 #include "contact/pair_granular.h"
 #include "fix/fix.h"
 #include "output/dump.h"
@@ -56,6 +57,27 @@ TEST(Docs, EveryCommandHasAPageWithTheStandardSections) {
 TEST(Docs, EveryFixStyleHasAPage) {
   for (const auto& style : make_fix_registry().names())
     EXPECT_TRUE(fs::exists(kDocs / ("fix_" + page_name(style)))) << "no doc page for fix " << style;
+}
+
+TEST(Docs, EveryComputeStyleHasAPageNamingEachEntry) {
+  testing::ScriptRunner runner;
+  runner.run(
+      "units si\natom_style sphere\nboundary f f p\nregion box block 0 1 0 1 0 1\ncreate_box 1 box\n"
+      "create_particles 1 single 0.5 0.5 0.5 diameter constant 0.001 density 2650\n"
+      "fix g all gravity 9.81 vector 0 -1 0\n");
+  Simulation& sim = runner.interpreter().simulation();
+  for (const auto& style : make_compute_registry().names()) {
+    const fs::path page = kDocs / ("compute_" + page_name(style));
+    ASSERT_TRUE(fs::exists(page)) << "no doc page for compute " << style;
+    const std::string text = read(page);
+    std::vector<std::string> words;
+    Arguments args("compute " + style, words);
+    ComputeContext context{"probe", "all", 1u, args, sim, runner.interpreter()};
+    const auto compute = make_compute_registry().create(style, context);
+    for (const auto& entry : compute->names())
+      EXPECT_NE(text.find("`" + entry + "`"), std::string::npos)
+          << page << " does not describe entry " << entry;
+  }
 }
 
 TEST(Docs, EveryPairRegionAndDumpStyleIsDescribed) {

@@ -1,5 +1,5 @@
-// Regression: a small dry collapse (a = 1, ~400 grains) keeps its outcome, and gives the same
-// result to the last bit with one and with two threads.
+// Regression: a small dry collapse (a = 1, ~400 grains) keeps its outcome and its energy budget,
+// and gives the same result to the last bit with one and with two threads.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -19,9 +19,10 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string run_case(int threads, const std::string& out) {
-  const auto result = talus::testing::run_command(std::string("cd ") + TALUS_SOURCE_DIR +
-                                                  "/tests/scripts/data && OMP_NUM_THREADS=" + std::to_string(threads) +
-                                                  " " + TALUS_BINARY + " -in in.small_collapse -log none -var out " + out);
+  const auto result =
+      talus::testing::run_command(std::string("cd ") + TALUS_SOURCE_DIR +
+                                  "/tests/scripts/data && OMP_NUM_THREADS=" + std::to_string(threads) + " " +
+                                  TALUS_BINARY + " -in in.small_collapse -log none -var out " + out);
   EXPECT_EQ(result.status, 0) << result.output;
   return result.output;
 }
@@ -48,6 +49,24 @@ TEST(CollapseRegression, RunoutAndBitwiseThreadIndependence) {
   // checks the centre of mass within 5 % and the 95th-percentile front within 6 %.
   EXPECT_EQ(std::stoi(match[1]), 392);
   EXPECT_NEAR(std::stod(match[2]), 7.636428e-03, 0.05 * 7.636428e-03);
+  // The diagnostics of the same run (compute energy, deposit, front), against the paper where it
+  // gives a value for a = 1 and against the stored values otherwise. Over three packing seeds
+  // (99, 7, 123): dE_p/E_0 0.406 to 0.442, eps_x 0.020 to 0.024, deposit runout 1.20 to 1.50,
+  // h_f/l_i 0.69 to 0.80.
+  std::smatch diagnostics;
+  ASSERT_TRUE(std::regex_search(
+      output, diagnostics,
+      std::regex(R"(DIAGNOSTICS dep=(\S+) ekx=(\S+) eky=(\S+) ed=(\S+) epsx=(\S+) runout=(\S+) hf=(\S+))")))
+      << output;
+  const double released = std::stod(diagnostics[1]), dissipated = std::stod(diagnostics[4]);
+  EXPECT_NEAR(released, 0.40, 0.06);           // Jing et al. Sec. V B: a = 1 releases about 40 % of E_0
+  EXPECT_LT(std::stod(diagnostics[2]), 0.10);  // kinetic peaks under 10 % of E_0 (Fig. 11)
+  EXPECT_LT(std::stod(diagnostics[3]), 0.10);
+  EXPECT_GT(dissipated, 0.0);  // at rest nearly all the released energy is dissipated
+  EXPECT_NEAR(dissipated, released, 0.01);
+  EXPECT_NEAR(std::stod(diagnostics[5]), 0.02251, 0.2 * 0.02251);
+  EXPECT_NEAR(std::stod(diagnostics[6]), 1.4695, 0.25 * 1.4695);
+  EXPECT_NEAR(std::stod(diagnostics[7]), 0.81, 0.15 * 0.81);  // Eq. (2): h_f/l_i = 0.81 a^0.33
   std::vector<double> x;
   std::istringstream data(slurp(one));
   std::string line, section;

@@ -1,0 +1,262 @@
+#include "compute/collapse_frame.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+
+namespace talus {
+namespace {
+
+int parse_axis(const std::string& word, const std::string& what) {
+  if (word == "x") return 0;
+  if (word == "y") return 1;
+  if (word == "z") return 2;
+  throw ScriptError(what + " must be x, y or z, got '" + word + "'");
+}
+
+}  // namespace
+
+void CollapseFrame::require_initial(const std::string& what) const {
+  if (!has_initial()) throw ScriptError(what + " needs the initial column: keyword 'initial L H'");
+}
+
+void parse_frame_keyword(const std::string& keyword, Arguments& args, CollapseFrame& frame,
+                         FrameKeywords& given) {
+  if (keyword == "direction") {
+    std::string word = args.word("spreading direction (x, -x, y, -y, z or -z)");
+    frame.sign = 1.0;
+    if (!word.empty() && (word[0] == '-' || word[0] == '+')) {
+      frame.sign = word[0] == '-' ? -1.0 : 1.0;
+      word = word.substr(1);
+    }
+    frame.direction = parse_axis(word, "spreading direction");
+  } else if (keyword == "vertical") {
+    frame.vertical = parse_axis(args.word("vertical axis"), "vertical axis");
+    given.vertical = true;
+  } else if (keyword == "origin") {
+    frame.origin = args.number("origin of the spreading direction");
+  } else if (keyword == "base") {
+    frame.base = args.number("base height");
+    given.base = true;
+  } else if (keyword == "gap") {
+    frame.gap = args.number_in("cluster gap", 0.0, HUGE_VAL);
+    given.gap = true;
+  } else if (keyword == "initial") {
+    frame.initial_length = args.positive("initial column length l_i");
+    frame.initial_height = args.positive("initial column height h_i");
+  } else if (keyword == "gravity") {
+    frame.gravity = args.positive("gravitational acceleration g");
+    given.gravity = true;
+  } else if (keyword == "fluid_density") {
+    frame.fluid_density = args.number_in("fluid density", 0.0, HUGE_VAL);
+  } else {
+    throw std::logic_error("not a frame keyword: " + keyword);
+  }
+}
+
+void resolve_frame(CollapseFrame& frame, const FrameKeywords& given, const Simulation& sim,
+                   unsigned group_bit) {
+  const Fix* gravity_fix = nullptr;
+  for (const auto& fix : sim.fixes)
+    if (fix->gravity()) gravity_fix = fix.get();
+  if (!given.gravity) {
+    if (gravity_fix == nullptr)
+      throw ScriptError("no fix gravity is defined: define it first or give the keyword 'gravity G'");
+    frame.gravity = norm(*gravity_fix->gravity());
+  }
+  if (gravity_fix != nullptr) {
+    const Vec3 g = *gravity_fix->gravity();
+    if (!given.vertical) {
+      frame.vertical = 0;
+      for (int d = 1; d < 3; ++d)
+        if (std::fabs(g[d]) > std::fabs(g[frame.vertical])) frame.vertical = d;
+    }
+    frame.up = g[frame.vertical] > 0.0 ? -1.0 : 1.0;
+  }
+  if (frame.vertical == frame.direction)
+    throw ScriptError("the spreading direction and the vertical axis must differ (both are " +
+                      std::string(1, char('x' + frame.vertical)) + ")");
+  if (!given.base)
+    frame.base = frame.up > 0.0 ? sim.domain.lo[frame.vertical] : sim.domain.hi[frame.vertical];
+  const ParticleStore& p = sim.particles;
+  double diameters = 0.0, mass = 0.0, volume = 0.0;
+  long long count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!(p.mask[i] & group_bit)) continue;
+    diameters += 2.0 * p.radius[i];
+    mass += p.mass[i];
+    volume += 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
+    ++count;
+  }
+  if (count == 0) throw ScriptError("the group has no particles");
+  frame.mean_diameter = diameters / static_cast<double>(count);
+  frame.particle_density = mass / volume;
+  if (!given.gap) frame.gap = frame.mean_diameter;
+  if (frame.fluid_density >= frame.particle_density)
+    throw ScriptError("fluid density " + format_default(frame.fluid_density) +
+                      " kg/m^3 is not below the particle density " + format_default(frame.particle_density) +
+                      " kg/m^3 (no reduced gravity)");
+}
+
+namespace {
+
+/// Disjoint sets with path halving and union by size.
+class DisjointSets {
+ public:
+  explicit DisjointSets(std::size_t n) : parent_(n), size_(n, 1) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (size_[a] < size_[b]) std::swap(a, b);
+    parent_[b] = a;
+    size_[a] += size_[b];
+  }
+  [[nodiscard]] std::uint32_t size(std::uint32_t root) const { return size_[root]; }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint32_t> size_;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit, double gap) {
+  const ParticleStore& p = sim.particles;
+  const Domain& domain = sim.domain;
+  std::vector<std::uint32_t> members;
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!(p.mask[i] & group_bit)) continue;
+    members.push_back(static_cast<std::uint32_t>(i));
+    r_max = std::max(r_max, p.radius[i]);
+  }
+  std::vector<std::uint8_t> result(p.size(), 0);
+  if (members.empty()) return result;
+  // Cells no smaller than the largest link distance, so links only join neighbouring cells;
+  // made coarser when the box would need far more cells than there are particles.
+  double cell = 2.0 * r_max + gap;
+  std::array<long long, 3> cells{};
+  for (;;) {
+    long long total = 1;
+    for (int d = 0; d < 3; ++d) {
+      cells[d] = std::max(1LL, static_cast<long long>(std::floor(domain.length(d) / cell)));
+      total *= cells[d];
+    }
+    if (total <= 8 * static_cast<long long>(members.size()) + 1000) break;
+    cell *= 2.0;
+  }
+  auto cell_coordinate = [&](const Vec3& x, int d) {
+    const long long c =
+        static_cast<long long>(std::floor((x[d] - domain.lo[d]) / domain.length(d) * cells[d]));
+    return std::clamp(c, 0LL, cells[d] - 1);
+  };
+  const auto cell_count = static_cast<std::size_t>(cells[0] * cells[1] * cells[2]);
+  std::vector<std::uint32_t> head(cell_count, UINT32_MAX), next(members.size(), UINT32_MAX);
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const Vec3& x = p.x[members[m]];
+    const std::size_t c = static_cast<std::size_t>(
+        (cell_coordinate(x, 2) * cells[1] + cell_coordinate(x, 1)) * cells[0] + cell_coordinate(x, 0));
+    next[m] = head[c];
+    head[c] = static_cast<std::uint32_t>(m);
+  }
+  DisjointSets sets(members.size());
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const std::uint32_t i = members[m];
+    const Vec3& x = p.x[i];
+    const long long c[3] = {cell_coordinate(x, 0), cell_coordinate(x, 1), cell_coordinate(x, 2)};
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          long long n[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+          bool inside = true;
+          for (int d = 0; d < 3; ++d) {
+            if (n[d] >= 0 && n[d] < cells[d]) continue;
+            if (domain.periodic[d])
+              n[d] = (n[d] + cells[d]) % cells[d];
+            else
+              inside = false;
+          }
+          if (!inside) continue;
+          // A cell met twice (fewer than three cells along a periodic axis) only repeats unions.
+          const auto neighbour = static_cast<std::size_t>((n[2] * cells[1] + n[1]) * cells[0] + n[0]);
+          for (std::uint32_t q = head[neighbour]; q != UINT32_MAX; q = next[q]) {
+            if (q <= m) continue;
+            const std::uint32_t j = members[q];
+            const double reach = p.radius[i] + p.radius[j] + gap;
+            if (norm2(domain.minimum_image(x - p.x[j])) < reach * reach)
+              sets.unite(static_cast<std::uint32_t>(m), q);
+          }
+        }
+  }
+  std::uint32_t best_root = 0;
+  long long best_size = -1;
+  ParticleStore::Id best_id = 0;
+  std::vector<ParticleStore::Id> lowest_id(members.size(), 0);
+  std::vector<std::uint8_t> seen(members.size(), 0);
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const std::uint32_t root = sets.find(static_cast<std::uint32_t>(m));
+    const ParticleStore::Id id = p.id[members[m]];
+    if (!seen[root] || id < lowest_id[root]) lowest_id[root] = id;
+    seen[root] = 1;
+  }
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const std::uint32_t root = sets.find(static_cast<std::uint32_t>(m));
+    if (root != m) continue;
+    const long long size = sets.size(root);
+    if (size > best_size || (size == best_size && lowest_id[root] < best_id)) {
+      best_root = root;
+      best_size = size;
+      best_id = lowest_id[root];
+    }
+  }
+  for (std::size_t m = 0; m < members.size(); ++m)
+    if (sets.find(static_cast<std::uint32_t>(m)) == best_root) result[members[m]] = 1;
+  return result;
+}
+
+double sphere_slab_volume(double centre, double radius, double lo, double hi) {
+  const double a = std::max(lo, centre - radius) - centre;
+  const double b = std::min(hi, centre + radius) - centre;
+  if (b <= a) return 0.0;
+  return std::numbers::pi * (radius * radius * (b - a) - (b * b * b - a * a * a) / 3.0);
+}
+
+void StoppageDetector::add(double time, double front) {
+  if (stopped_) return;
+  if (!have_anchor_ || std::fabs(front - anchor_front_) > tolerance_) {
+    have_anchor_ = true;
+    anchor_time_ = time;
+    anchor_front_ = front;
+    return;
+  }
+  if (time - anchor_time_ >= window_) stopped_ = true;
+}
+
+double leading_edge(const Simulation& sim, const CollapseFrame& frame,
+                    const std::vector<std::uint8_t>& members) {
+  const ParticleStore& p = sim.particles;
+  double front = 0.0;
+  bool any = false;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!members[i]) continue;
+    const double edge = frame.along(p.x[i][frame.direction]) + p.radius[i];
+    front = any ? std::max(front, edge) : edge;
+    any = true;
+  }
+  return front;
+}
+
+}  // namespace talus

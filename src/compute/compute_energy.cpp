@@ -1,0 +1,223 @@
+/// \brief `compute ID GROUP energy`: the energy budget of a collapse (Jing et al. 2018, Sec. V):
+///   E_p = sum m_i g h_ci (Eq. 3), E_0 = E_p(0), dE_p = E_0 - E_p (Eq. 4),
+///   E_k^p = 1/2 sum m_i |u_i|^2 (6a) and its parts along x, y, z (7a, 7b), E_r = 1/2 sum I_i w_i^2,
+///   E_k^f and its parts (6b, 8a, 8b: zero until a fluid exists),
+///   E'_p = sum m_i g' h_ci = sum (m_i - rho_f V_i) g h_ci (9a), dE'_p = E'_p(0) - E'_p (9b),
+///   E_d = dE_p - E_k^p - E_k^f (Eq. 5),
+///   eps_x = <E_kx^p> / E_0, eps_y = <E_ky^p> / E_0 with <E> = (1/t) int_0^t E dt (Eq. 10),
+/// and the peaks of E_kx^p and E_ky^p with their times. "x" is the spreading direction and "y"
+/// the vertical of the collapse frame; t counts from the definition (or compute_modify reset).
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "compute/collapse_frame.h"
+#include "compute/compute.h"
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+
+namespace talus {
+namespace {
+
+/// Sums over the group at one state.
+struct EnergySums {
+  double potential = 0.0;               ///< E_p
+  double reduced_potential = 0.0;       ///< E'_p
+  double kinetic[3] = {0.0, 0.0, 0.0};  ///< along spreading, vertical, third axis
+  double rotational = 0.0;
+};
+
+class ComputeEnergy : public Compute {
+ public:
+  explicit ComputeEnergy(ComputeContext& c) : Compute(c.id, c.group, c.group_bit) {
+    FrameKeywords given;
+    while (!c.args.done()) {
+      const std::string keyword =
+          c.args.keyword("compute energy keyword",
+                         {"normalize", "direction", "vertical", "base", "gravity", "fluid_density"});
+      if (keyword == "normalize")
+        normalize_ = c.args.yes_no("normalize");
+      else
+        parse_frame_keyword(keyword, c.args, frame_, given);
+    }
+    resolve_frame(frame_, given, c.sim, group_bit());
+    reset(c.sim);
+  }
+  const char* style() const override { return "energy"; }
+
+  const std::vector<std::string>& names() const override {
+    static const std::vector<std::string> names{
+        "ep",   "e0",   "dep",      "ekp",       "ekxp",     "ekyp",      "ekzp",
+        "erot", "ekf",  "ekxf",     "ekyf",      "epr",      "depr",      "ed",
+        "epsx", "epsy", "ekxp_max", "ekxp_tmax", "ekyp_max", "ekyp_tmax", "t"};
+    return names;
+  }
+
+  double value(Simulation& sim, std::size_t k) override {
+    const EnergySums& s = current(sim);
+    const double kinetic = s.kinetic[0] + s.kinetic[1] + s.kinetic[2];
+    const double fluid_kinetic = 0.0, fluid_x = 0.0, fluid_y = 0.0;  // no fluid phase yet
+    const std::string& name = names()[k];
+    double v = 0.0;
+    bool energy = true;
+    if (name == "ep")
+      v = s.potential;
+    else if (name == "e0")
+      v = e0_;
+    else if (name == "dep")
+      v = e0_ - s.potential;
+    else if (name == "ekp")
+      v = kinetic;
+    else if (name == "ekxp")
+      v = s.kinetic[0];
+    else if (name == "ekyp")
+      v = s.kinetic[1];
+    else if (name == "ekzp")
+      v = s.kinetic[2];
+    else if (name == "erot")
+      v = s.rotational;
+    else if (name == "ekf")
+      v = fluid_kinetic;
+    else if (name == "ekxf")
+      v = fluid_x;
+    else if (name == "ekyf")
+      v = fluid_y;
+    else if (name == "epr")
+      v = s.reduced_potential;
+    else if (name == "depr")
+      v = reduced_e0_ - s.reduced_potential;
+    else if (name == "ed")
+      v = e0_ - s.potential - kinetic - fluid_kinetic;
+    else if (name == "ekxp_max")
+      v = peak_[0];
+    else if (name == "ekyp_max")
+      v = peak_[1];
+    else {
+      energy = false;
+      if (name == "epsx")
+        v = restitution(0);
+      else if (name == "epsy")
+        v = restitution(1);
+      else if (name == "ekxp_tmax")
+        v = peak_time_[0];
+      else if (name == "ekyp_tmax")
+        v = peak_time_[1];
+      else
+        v = sim.time - t0_;  // "t"
+    }
+    if (energy && normalize_) v /= reference_energy();
+    return v;
+  }
+
+  void end_of_step(Simulation& sim) override { sample(sim); }
+
+  void reset(Simulation& sim) override {
+    const EnergySums& s = current(sim);
+    e0_ = s.potential;
+    reduced_e0_ = s.reduced_potential;
+    t0_ = sim.time;
+    for (int a = 0; a < 2; ++a) {
+      integral_[a] = 0.0;
+      last_[a] = s.kinetic[a];
+      peak_[a] = s.kinetic[a];
+      peak_time_[a] = 0.0;
+    }
+    last_time_ = 0.0;
+  }
+
+  void end_of_run(Simulation& sim, std::vector<std::string>& summary) override {
+    const EnergySums& s = current(sim);
+    char line[320];
+    if (!(std::fabs(e0_) > 0.0)) {
+      summary.push_back("energy (compute " + id() + ", group " + group() +
+                        "): E_0 = 0 (every particle at the base height), no budget relative to E_0");
+      return;
+    }
+    const double e0 = e0_;
+    std::snprintf(
+        line, sizeof line,
+        "energy (compute %s, group %s): E_0 = %.6g J, dE_p/E_0 = %.4f, E_k^p/E_0 = %.3g, E_d/E_0 = %.4f",
+        id().c_str(), group().c_str(), e0_, (e0_ - s.potential) / e0,
+        (s.kinetic[0] + s.kinetic[1] + s.kinetic[2]) / e0,
+        (e0_ - s.potential - s.kinetic[0] - s.kinetic[1] - s.kinetic[2]) / e0);
+    summary.emplace_back(line);
+    std::snprintf(line, sizeof line,
+                  "  peak E_kx^p/E_0 = %.4g at t = %.4g s, peak E_ky^p/E_0 = %.4g at t = %.4g s (ratio %.3f)",
+                  peak_[0] / e0, peak_time_[0], peak_[1] / e0, peak_time_[1],
+                  peak_[1] > 0.0 ? peak_[0] / peak_[1] : 0.0);
+    summary.emplace_back(line);
+    std::snprintf(line, sizeof line,
+                  "  effective restitution eps_x = %.4g, eps_y = %.4g (Eq. 10, over %.4g s)", restitution(0),
+                  restitution(1), last_time_);
+    summary.emplace_back(line);
+  }
+
+ private:
+  /// The sums at the current state, recomputed when the particles changed.
+  const EnergySums& current(const Simulation& sim) {
+    if (cached_version_ == sim.state_version && cached_count_ == sim.particles.size()) return cache_;
+    const ParticleStore& p = sim.particles;
+    EnergySums s;
+    const int axes[3] = {frame_.direction, frame_.vertical, 3 - frame_.direction - frame_.vertical};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!(p.mask[i] & group_bit())) continue;
+      const double height = frame_.height(p.x[i][frame_.vertical]);
+      const double volume = 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
+      s.potential += p.mass[i] * frame_.gravity * height;
+      s.reduced_potential += (p.mass[i] - frame_.fluid_density * volume) * frame_.gravity * height;
+      for (int a = 0; a < 3; ++a) s.kinetic[a] += 0.5 * p.mass[i] * p.v[i][axes[a]] * p.v[i][axes[a]];
+      s.rotational += 0.5 * norm2(p.omega[i]) / p.inv_inertia[i];
+    }
+    cache_ = s;
+    cached_version_ = sim.state_version;
+    cached_count_ = p.size();
+    return cache_;
+  }
+
+  /// Trapezoidal time integrals of E_kx^p and E_ky^p and their peaks.
+  void sample(const Simulation& sim) {
+    const EnergySums& s = current(sim);
+    const double t = sim.time - t0_;
+    for (int a = 0; a < 2; ++a) {
+      integral_[a] += 0.5 * (last_[a] + s.kinetic[a]) * (t - last_time_);
+      last_[a] = s.kinetic[a];
+      if (s.kinetic[a] > peak_[a]) {
+        peak_[a] = s.kinetic[a];
+        peak_time_[a] = t;
+      }
+    }
+    last_time_ = t;
+  }
+
+  double reference_energy() const {
+    if (!(std::fabs(e0_) > 0.0))
+      throw ScriptError(
+          "compute " + id() +
+          ": E_0 is zero (every particle at the base height), so energies cannot be normalised");
+    return e0_;
+  }
+
+  /// eps = <E_k> / E_0 over the sampled time (at t = 0 the instantaneous value).
+  double restitution(int axis) const {
+    const double average = last_time_ > 0.0 ? integral_[axis] / last_time_ : last_[axis];
+    return average / reference_energy();
+  }
+
+  CollapseFrame frame_;
+  bool normalize_ = false;
+  double e0_ = 0.0, reduced_e0_ = 0.0, t0_ = 0.0;
+  double integral_[2] = {0.0, 0.0}, last_[2] = {0.0, 0.0}, peak_[2] = {0.0, 0.0}, peak_time_[2] = {0.0, 0.0};
+  double last_time_ = 0.0;
+  EnergySums cache_;
+  long long cached_version_ = -1;
+  std::size_t cached_count_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Compute> make_compute_energy(ComputeContext& context) {
+  return std::make_unique<ComputeEnergy>(context);
+}
+
+}  // namespace talus

@@ -1,0 +1,81 @@
+// The geometry shared by the collapse computes: sphere-slab volumes, the stoppage test on a
+// synthetic front history, and the main cluster.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "compute/collapse_frame.h"
+#include "support/script_runner.h"
+
+namespace talus {
+namespace {
+
+// The slabs of a partition of the line add up to the sphere volume 4/3 pi r^3; one half is
+// 2/3 pi r^3 and a cap of height h is pi h^2 (3r - h) / 3.
+TEST(CollapseFrame, SphereSlabVolumesAreExact) {
+  const double r = 0.7, c = 1.3, pi = std::numbers::pi;
+  double total = 0.0;
+  for (int k = -10; k < 10; ++k)
+    total += sphere_slab_volume(c, r, 0.13 * k + c - 0.05, 0.13 * (k + 1) + c - 0.05);
+  EXPECT_NEAR(total, 4.0 / 3.0 * pi * r * r * r, 1e-12);
+  EXPECT_NEAR(sphere_slab_volume(c, r, c, 10.0), 2.0 / 3.0 * pi * r * r * r, 1e-12);
+  const double h = 0.2;
+  EXPECT_NEAR(sphere_slab_volume(c, r, c + r - h, c + r + 1.0), pi * h * h * (3.0 * r - h) / 3.0, 1e-12);
+  EXPECT_EQ(sphere_slab_volume(c, r, c + r, c + 2.0 * r), 0.0);
+}
+
+// x_f(t) = 0.1 min(t, 1): the front stops at t = 1; the detector, sampled every 1 ms with a
+// tolerance of 1e-5 and a window of 0.05, reports the first sample after the stop.
+TEST(CollapseFrame, StoppageOfASyntheticFrontIsFound) {
+  StoppageDetector detector(1e-5, 0.05);
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = 1e-3 * k;
+    detector.add(t, 0.1 * std::min(t, 1.0));
+    if (t < 1.0 + 0.05 - 1e-9) EXPECT_FALSE(detector.stopped()) << t;
+  }
+  ASSERT_TRUE(detector.stopped());
+  EXPECT_NEAR(detector.stop_time(), 1.0, 1e-3 + 1e-12);
+}
+
+// A front that creeps at 0.5 tolerance per window never counts as stopped; a front that jumps
+// once after a long rest does not undo the first stop (the stop is the first such time).
+TEST(CollapseFrame, CreepingFrontIsNotStoppedAndFirstStopIsKept) {
+  StoppageDetector creeping(1e-3, 0.1);
+  for (int k = 0; k <= 10000; ++k) creeping.add(1e-3 * k, 2e-2 * 1e-3 * k);  // 2e-3 per window
+  EXPECT_FALSE(creeping.stopped());
+  StoppageDetector resting(1e-3, 0.1);
+  for (int k = 0; k <= 300; ++k) resting.add(1e-3 * k, k < 200 ? 0.0 : 1.0);
+  ASSERT_TRUE(resting.stopped());
+  EXPECT_DOUBLE_EQ(resting.stop_time(), 0.0);
+}
+
+// Three chains: the longest is the main cluster; links need a surface gap below `gap`.
+TEST(CollapseFrame, MainClusterIsTheLargestConnectedGroup) {
+  testing::ScriptRunner runner;
+  std::string script =
+      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.1 0 0.1 0 0.01\ncreate_box 1 box\n";
+  // Chain A: 5 particles with 0.5 mm gaps (connected at gap 1 mm); chain B: 3 particles
+  // touching; they are 5 mm apart. A lone particle at 0.09.
+  for (int k = 0; k < 5; ++k)
+    script += "create_particles 1 single " + std::to_string(0.005 + 0.0015 * k) +
+              " 0.05 0.005 diameter constant 0.001 density 2650\n";
+  for (int k = 0; k < 3; ++k)
+    script += "create_particles 1 single " + std::to_string(0.02 + 0.0011 * k) +
+              " 0.05 0.005 diameter constant 0.001 density 2650\n";
+  script += "create_particles 1 single 0.09 0.05 0.005 diameter constant 0.001 density 2650\n";
+  runner.run(script);
+  const Simulation& sim = runner.interpreter().simulation();
+  const std::vector<std::uint8_t> main = main_cluster(sim, 1u, 1e-3);
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    EXPECT_EQ(main[i], sim.particles.id[i] <= 5 ? 1 : 0) << "particle " << sim.particles.id[i];
+  // With a gap of 0.2 mm chain A falls apart into single particles and chain B (3) wins.
+  const std::vector<std::uint8_t> tight = main_cluster(sim, 1u, 2e-4);
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    const auto id = sim.particles.id[i];
+    EXPECT_EQ(tight[i], (id >= 6 && id <= 8) ? 1 : 0) << "particle " << id;
+  }
+}
+
+}  // namespace
+}  // namespace talus
