@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libfftw3-dev libvtk9-dev
   libgtest-dev libgmock-dev
   python3-numpy python3-matplotlib
+  xvfb xauth
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -8,9 +8,11 @@
 #include "contact/contact_commands.h"
 #include "core/error.h"
 #include "core/output.h"
+#include "core/signals.h"
 #include "core/strings.h"
 #include "fix/fix_commands.h"
 #include "output/dump.h"
+#include "output/restart.h"
 #include "output/thermo.h"
 #include "particles/create_particles.h"
 #include "particles/particle_commands.h"
@@ -32,6 +34,7 @@ void register_builtin_commands(Interpreter& interpreter) {
   register_compute_commands(interpreter);
   register_thermo_commands(interpreter);
   register_dump_commands(interpreter);
+  register_restart_commands(interpreter);
   register_run_commands(interpreter);
 }
 
@@ -116,6 +119,7 @@ int run_application(const std::vector<std::string>& arguments, std::istream& sta
   }
   Interpreter interpreter(output);
   register_builtin_commands(interpreter);
+  install_interrupt_handlers();
   if (options.help) {
     std::cout << kUsage << "\nCommands: " << join(interpreter.command_names(), " ") << '\n';
     return 0;
@@ -149,6 +153,10 @@ int run_application(const std::vector<std::string>& arguments, std::istream& sta
         throw LocatedError("command line", 0, "-in", error.what());
       }
     }
+    // A signal during the last command: the script ends, but not as a success.
+    if (const int signal = pending_signal())
+      throw LocatedError(interpreter.current_file(), interpreter.current_line(), "end of input",
+                         interrupt_message(interpreter.simulation(), signal));
   } catch (const LocatedError& error) {
     output.print_error(error.file() == "command line"
                            ? "ERROR: command line: " + error.command() + ": " + error.message()

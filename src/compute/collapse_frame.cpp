@@ -235,14 +235,14 @@ double sphere_slab_volume(double centre, double radius, double lo, double hi) {
 }
 
 void StoppageDetector::add(double time, double front) {
-  if (stopped_) return;
-  if (!have_anchor_ || std::fabs(front - anchor_front_) > tolerance_) {
-    have_anchor_ = true;
-    anchor_time_ = time;
-    anchor_front_ = front;
+  if (state_.stopped) return;
+  if (!state_.have_anchor || std::fabs(front - state_.anchor_front) > tolerance_) {
+    state_.have_anchor = 1;
+    state_.anchor_time = time;
+    state_.anchor_front = front;
     return;
   }
-  if (time - anchor_time_ >= window_) stopped_ = true;
+  if (time - state_.anchor_time >= window_) state_.stopped = 1;
 }
 
 double leading_edge(const Simulation& sim, const CollapseFrame& frame,

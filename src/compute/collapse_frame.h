@@ -79,15 +79,21 @@ class StoppageDetector {
  public:
   StoppageDetector(double tolerance, double window) : tolerance_(tolerance), window_(window) {}
   void add(double time, double front);
-  [[nodiscard]] bool stopped() const { return stopped_; }
+  [[nodiscard]] bool stopped() const { return state_.stopped != 0; }
   /// The stoppage time (meaningful once stopped()).
-  [[nodiscard]] double stop_time() const { return anchor_time_; }
-  void reset() { have_anchor_ = stopped_ = false; }
+  [[nodiscard]] double stop_time() const { return state_.anchor_time; }
+  void reset() { state_ = State{}; }
+  /// What the detector has seen (restart files).
+  struct State {
+    std::uint8_t have_anchor = 0, stopped = 0;
+    double anchor_time = 0.0, anchor_front = 0.0;
+  };
+  [[nodiscard]] const State& state() const { return state_; }
+  void set_state(const State& state) { state_ = state; }
 
  private:
   double tolerance_, window_;
-  bool have_anchor_ = false, stopped_ = false;
-  double anchor_time_ = 0.0, anchor_front_ = 0.0;
+  State state_;
 };
 
 /// Leading edge of the particles flagged in `members` along the spreading direction:

@@ -41,6 +41,10 @@ class Compute {
   /// At the end of every run: files written, and the lines this compute adds to the summary
   /// block of the log (none by default).
   virtual void end_of_run(Simulation&, std::vector<std::string>& /*summary*/) {}
+  /// The compute's state for a restart file (its time origin, averages, histories), given back to
+  /// a compute of the same ID and style defined after read_restart.
+  [[nodiscard]] virtual std::string save_state() const { return {}; }
+  virtual void restore_state(const std::string& /*bytes*/) {}
   /// `compute_modify ID reset`: the time origin, reference energy and averages start again now.
   virtual void reset(Simulation&) {}
 

@@ -62,6 +62,12 @@ void register_compute_commands(Interpreter& interpreter) {
         style_args.finish();
         if (sim.find_compute(id) != nullptr)
           throw ScriptError("compute ID '" + id + "' is already used (uncompute it first)");
+        // After read_restart, a compute of a saved ID and style takes its saved state back.
+        const auto saved = sim.pending_states.find("compute " + id);
+        if (saved != sim.pending_states.end() && saved->second.first == style) {
+          compute->restore_state(saved->second.second);
+          sim.pending_states.erase(saved);
+        }
         sim.computes.push_back(std::move(compute));
       },
       Interpreter::Effect::KeepsState);

@@ -14,6 +14,7 @@
 #include "compute/collapse_frame.h"
 #include "compute/compute.h"
 #include "core/error.h"
+#include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 
@@ -124,6 +125,35 @@ class ComputeEnergy : public Compute {
       peak_time_[a] = 0.0;
     }
     last_time_ = 0.0;
+  }
+
+  std::string save_state() const override {
+    StateWriter out;
+    out.put(e0_);
+    out.put(reduced_e0_);
+    out.put(t0_);
+    for (int a = 0; a < 2; ++a) {
+      out.put(integral_[a]);
+      out.put(last_[a]);
+      out.put(peak_[a]);
+      out.put(peak_time_[a]);
+    }
+    out.put(last_time_);
+    return out.bytes();
+  }
+  void restore_state(const std::string& bytes) override {
+    StateReader in(bytes, "the state of compute " + id() + " in the restart file");
+    e0_ = in.get<double>();
+    reduced_e0_ = in.get<double>();
+    t0_ = in.get<double>();
+    for (int a = 0; a < 2; ++a) {
+      integral_[a] = in.get<double>();
+      last_[a] = in.get<double>();
+      peak_[a] = in.get<double>();
+      peak_time_[a] = in.get<double>();
+    }
+    last_time_ = in.get<double>();
+    in.finish();
   }
 
   void end_of_run(Simulation& sim, std::vector<std::string>& summary) override {

@@ -9,6 +9,7 @@
 #include "compute/collapse_frame.h"
 #include "compute/compute.h"
 #include "core/error.h"
+#include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 
@@ -79,6 +80,27 @@ class ComputeFront : public Compute {
     stoppage_.reset();
     have_sample_ = false;
     sample(sim);
+  }
+
+  std::string save_state() const override {
+    StateWriter out;
+    out.put(t0_);
+    out.put(velocity_);
+    out.put(last_time_);
+    out.put(last_front_);
+    out.put<std::uint8_t>(have_sample_);
+    out.put(stoppage_.state());
+    return out.bytes();
+  }
+  void restore_state(const std::string& bytes) override {
+    StateReader in(bytes, "the state of compute " + id() + " in the restart file");
+    t0_ = in.get<double>();
+    velocity_ = in.get<double>();
+    last_time_ = in.get<double>();
+    last_front_ = in.get<double>();
+    have_sample_ = in.get<std::uint8_t>() != 0;
+    stoppage_.set_state(in.get<StoppageDetector::State>());
+    in.finish();
   }
 
   void end_of_run(Simulation& sim, std::vector<std::string>& summary) override {

@@ -39,6 +39,13 @@ struct RunClock {
   long long run_start_step = 0;
 };
 
+/// `restart N FILE`: periodic restart files, the last two kept.
+struct RestartSettings {
+  long long every = 0;               ///< 0: off
+  std::string file;                  ///< `*` is replaced by the step (else ".STEP" is appended)
+  std::vector<std::string> written;  ///< files written by this setting, oldest first
+};
+
 /// Everything `clear` resets. Variables are not part of it: they survive `clear`, as in LAMMPS.
 struct Simulation {
   Simulation();
@@ -60,6 +67,15 @@ struct Simulation {
   ThermoSettings thermo;
   RunClock clock;
   std::vector<std::unique_ptr<Dump>> dumps;
+  RestartSettings restart;
+  /// Fix and compute states read from a restart file, by "fix ID" / "compute ID": (style,
+  /// bytes). The fix or compute of that ID and style defined later takes its state back.
+  std::map<std::string, std::pair<std::string, std::string>> pending_states;
+  /// read_restart restores the forces of the saved step; the next run uses them (instead of
+  /// recomputing, which would not repeat the saved step's rounding) when the particles still
+  /// hash to restored_particles_hash.
+  bool have_restored_forces = false;
+  std::uint64_t restored_particles_hash = 0;
 
   double dt = 1.0e-8;  ///< s (LAMMPS default for SI units)
   long long step = 0;
@@ -73,6 +89,9 @@ struct Simulation {
   /// Advances whenever the particles may have changed (each run step, each state-changing
   /// command): computes cache their sums against it.
   long long state_version = 0;
+  /// The particle an atom-style variable is being evaluated for (-1: none), read by the
+  /// per-particle keywords x, vx, radius, ... of expressions.
+  long long evaluating_particle = -1;
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;

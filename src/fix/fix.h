@@ -50,6 +50,10 @@ class Fix {
   [[nodiscard]] virtual std::optional<double> vector_value(const Simulation&, std::size_t) const {
     return std::nullopt;
   }
+  /// The fix's state for a restart file (empty: none). A fix of the same ID and style defined
+  /// after read_restart gets it back through restore_state.
+  [[nodiscard]] virtual std::string save_state(const Simulation&) const { return {}; }
+  virtual void restore_state(Simulation&, const std::string& /*bytes*/) {}
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
 

@@ -20,6 +20,12 @@ void register_fix_commands(Interpreter& interpreter) {
     FixContext context{id, group, bit, style_args, sim, in};
     std::unique_ptr<Fix> fix = registry.create(style, context);
     style_args.finish();
+    // After read_restart, a fix of a saved ID and style takes its saved state back.
+    const auto saved = sim.pending_states.find("fix " + id);
+    if (saved != sim.pending_states.end() && saved->second.first == style) {
+      fix->restore_state(sim, saved->second.second);
+      sim.pending_states.erase(saved);
+    }
     // Redefining an existing ID replaces that fix in place, as in LAMMPS.
     for (auto& existing : sim.fixes) {
       if (existing->id() == id) {

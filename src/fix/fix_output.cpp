@@ -40,7 +40,7 @@ void check_reference(Interpreter& in, const std::string& value) {
     if (compute == nullptr) throw ScriptError("fix ave/time: no compute with ID '" + id + "'");
     if (index.empty())
       throw ScriptError("fix ave/time: compute " + id + " has no scalar; name an entry, c_" + id + "[name]");
-    compute->index_of(index);  // throws for an unknown entry
+    (void)compute->index_of(index);  // throws for an unknown entry
   } else if (prefix == "f_") {
     if (sim.find_fix(id) == nullptr) throw ScriptError("fix ave/time: no fix with ID '" + id + "'");
   } else if (in.variables().find(id) == nullptr) {

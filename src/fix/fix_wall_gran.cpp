@@ -7,6 +7,7 @@
 #include "contact/pair_granular.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 
@@ -69,6 +70,23 @@ class FixWallGran : public Fix {
     for (int t = 1; t <= ntypes; ++t)
       coefficients_.push_back(sim.pair->wall_coefficients(sim.materials, t, wall_type_));
     reorder(sim);
+  }
+
+  /// The wall history of every particle, by id.
+  std::string save_state(const Simulation&) const override {
+    StateWriter out;
+    out.put_vector(owner_);
+    out.put_vector(shear_);
+    out.put_vector(roll_);
+    return out.bytes();
+  }
+  void restore_state(Simulation&, const std::string& bytes) override {
+    StateReader in(bytes, "the state of fix " + id() + " in the restart file");
+    owner_ = in.get_vector<ParticleStore::Id>();
+    shear_ = in.get_vector<Vec3>(owner_.size());
+    roll_ = in.get_vector<Vec3>();
+    in.finish();
+    if (!roll_.empty() && roll_.size() != owner_.size()) in.corrupt();
   }
 
   /// Carries each particle's wall history over by id (particles added, removed or moved).

@@ -59,6 +59,18 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   return order;
 }
 
+std::vector<SavedContact> NeighborList::saved_contacts() const {
+  std::vector<SavedContact> contacts;
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    if (!touching[p]) continue;
+    contacts.push_back(
+        {ids_at_build_[first[p]], ids_at_build_[second[p]], shear[p], roll.empty() ? Vec3{} : roll[p]});
+  }
+  // History restored but not yet given to a list (read_restart, then write_restart before a run).
+  contacts.insert(contacts.end(), restored_.begin(), restored_.end());
+  return contacts;
+}
+
 std::size_t NeighborList::touching_count() const {
   return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
 }
@@ -90,6 +102,9 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
     const double sign = id_i > id_j ? -1.0 : 1.0;
     saved[PairKey(id_i, id_j)] = {sign * shear[p], roll.empty() ? Vec3{} : sign * roll[p]};
   }
+  for (const SavedContact& contact : restored_)
+    saved[PairKey(contact.first, contact.second)] = {contact.shear, contact.roll};
+  restored_.clear();
 
   // 2. Bin the particles on a grid of cells no narrower than the largest contact distance.
   double r_max = 0.0;

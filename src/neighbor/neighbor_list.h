@@ -30,6 +30,13 @@ struct NeighborSettings {
 /// and evenly loaded thread slabs.
 std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin);
 
+/// The history of one touching pair, by global ids (restart files).
+struct SavedContact {
+  ParticleStore::Id first = 0, second = 0;  ///< first < second
+  Vec3 shear;                               ///< seen from `first`
+  Vec3 roll;                                ///< epsd rolling spring, seen from `first` (zero without)
+};
+
 /// The pair list with its contact history.
 class NeighborList {
  public:
@@ -44,6 +51,10 @@ class NeighborList {
   [[nodiscard]] std::size_t pair_count() const { return first.size(); }
   [[nodiscard]] long long builds() const { return builds_; }
   [[nodiscard]] std::size_t touching_count() const;
+  /// The history of every touching pair, in pair order.
+  [[nodiscard]] std::vector<SavedContact> saved_contacts() const;
+  /// History the next build gives to the pairs it finds with these ids (read_restart).
+  void restore_contacts(std::vector<SavedContact> contacts) { restored_ = std::move(contacts); }
 
   // One entry per pair (id of first < id of second), structure of arrays.
   std::vector<std::uint32_t> first, second;
@@ -63,6 +74,7 @@ class NeighborList {
  private:
   std::vector<Vec3> x_at_build_;
   std::vector<ParticleStore::Id> ids_at_build_;
+  std::vector<SavedContact> restored_;
   double skin_ = 0.0;
   long long builds_ = 0;
 };

@@ -61,6 +61,7 @@ struct DumpContext {
   long long every;
   std::string file;
   Arguments& args;
+  Interpreter& interpreter;  ///< for v_NAME fields (atom-style variables)
 };
 
 using DumpRegistry = Registry<Dump, DumpContext&>;

@@ -22,7 +22,7 @@ void register_dump_commands(Interpreter& interpreter) {
           if (dump->id() == id) throw ScriptError("dump '" + id + "' already exists (undump it first)");
         std::vector<std::string> rest = args.rest();
         Arguments style_args("dump " + style, rest);
-        DumpContext context{id, group, sim.groups.bit(group), every, file, style_args};
+        DumpContext context{id, group, sim.groups.bit(group), every, file, style_args, in};
         sim.dumps.push_back(registry.create(style, context));
       },
       kKeeps);
@@ -41,8 +41,9 @@ void register_dump_commands(Interpreter& interpreter) {
           if (keyword == "every")
             dump->set_every(args.integer_at_least("every", 1));
           else if (!dump->modify(keyword, args))
-            throw ScriptError("dump_modify keyword '" + keyword + "' is not known for dump " + id +
-                              " (known: every, precision)");
+            throw ScriptError(
+                "dump_modify keyword '" + keyword + "' is not known for dump " + id +
+                " (known: every, and for custom precision, for vtk precision, frozen, compression, fields)");
         }
       },
       kKeeps);

@@ -8,6 +8,7 @@
 #include "core/simulation.h"
 #include "core/strings.h"
 #include "output/dump.h"
+#include "particles/atom_variables.h"
 
 namespace talus {
 
@@ -31,6 +32,7 @@ struct Field {
   std::string name;
   bool integer;
   std::function<double(const ParticleStore&, std::size_t)> value;
+  std::string variable = {};  ///< atom-style variable of a v_NAME field (value unused then)
 };
 
 Field make_field(const std::string& name) {
@@ -66,8 +68,17 @@ Field make_field(const std::string& name) {
 
 class DumpCustom : public Dump {
  public:
-  explicit DumpCustom(DumpContext& c) : Dump(c.id, c.group, c.group_bit, c.every, c.file) {
-    while (!c.args.done()) fields_.push_back(make_field(c.args.word("field")));
+  explicit DumpCustom(DumpContext& c)
+      : Dump(c.id, c.group, c.group_bit, c.every, c.file), in_(c.interpreter) {
+    while (!c.args.done()) {
+      const std::string name = c.args.word("field");
+      if (name.rfind("v_", 0) == 0) {
+        check_atom_variable(in_, name.substr(2));
+        fields_.push_back({name, false, {}, name.substr(2)});
+      } else {
+        fields_.push_back(make_field(name));
+      }
+    }
     if (fields_.empty()) throw ScriptError("dump custom needs at least one field (e.g. id type x y z)");
   }
 
@@ -113,12 +124,15 @@ class DumpCustom : public Dump {
     *out << "ITEM: ATOMS";
     for (const auto& field : fields_) *out << ' ' << field.name;
     *out << '\n';
+    std::vector<std::vector<double>> atom_values(fields_.size());
+    for (std::size_t k = 0; k < fields_.size(); ++k)
+      if (!fields_[k].variable.empty()) atom_values[k] = evaluate_atom_variable(in_, fields_[k].variable);
     std::string line;
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!(p.mask[i] & group_bit())) continue;
       line.clear();
       for (std::size_t k = 0; k < fields_.size(); ++k) {
-        const double v = fields_[k].value(p, i);
+        const double v = fields_[k].variable.empty() ? fields_[k].value(p, i) : atom_values[k][i];
         if (fields_[k].integer)
           std::snprintf(buffer, sizeof buffer, "%lld", static_cast<long long>(v));
         else
@@ -134,6 +148,7 @@ class DumpCustom : public Dump {
   }
 
  private:
+  Interpreter& in_;
   std::vector<Field> fields_;
   int precision_ = 10;
   std::unique_ptr<std::ofstream> stream_;
@@ -141,8 +156,11 @@ class DumpCustom : public Dump {
 
 }  // namespace
 
+std::unique_ptr<Dump> make_dump_vtk(DumpContext& context);
+
 DumpRegistry make_dump_registry() {
   DumpRegistry registry("dump style");
+  registry.add("vtk", make_dump_vtk);
   registry.add("custom",
                [](DumpContext& c) -> std::unique_ptr<Dump> { return std::make_unique<DumpCustom>(c); });
   return registry;

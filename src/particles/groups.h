@@ -20,6 +20,9 @@ class GroupTable {
   /// Forgets a group (its bit becomes free); "all" cannot be deleted.
   void remove(const std::string& name);
   [[nodiscard]] std::vector<std::string> names() const;
+  /// The name in each bit slot ("" = free), for restart files.
+  [[nodiscard]] const std::vector<std::string>& slots() const { return names_; }
+  void set_slots(std::vector<std::string> slots) { names_ = std::move(slots); }
 
  private:
   std::vector<std::string> names_;  // index = bit number; empty string = free slot

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/simulation.h"
 #include "core/strings.h"
+#include "particles/atom_variables.h"
 #include "script/interpreter.h"
 
 namespace talus {
@@ -237,6 +238,7 @@ void register_particle_commands(Interpreter& interpreter) {
     interpreter.add_command(name, accept_setting, Interpreter::Effect::KeepsState);
   register_data_commands(interpreter);
   register_group_functions(interpreter);
+  register_atom_keywords(interpreter);
 }
 
 }  // namespace talus

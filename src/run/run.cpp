@@ -9,8 +9,10 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/signals.h"
 #include "core/simulation.h"
 #include "core/strings.h"
+#include "output/restart.h"
 #include "output/thermo.h"
 #include "script/interpreter.h"
 
@@ -214,6 +216,11 @@ void run_steps(Interpreter& in, long long steps) {
     throw ScriptError("runs longer than 2e6 particle-steps are not allowed in safe mode");
   setup_run(in);
   Simulation& sim = in.simulation();
+  // After read_restart: the saved step's forces, while the particles are those that were read.
+  if (sim.have_restored_forces && !sim.forces_current &&
+      particle_state_hash(sim.particles) == sim.restored_particles_hash)
+    sim.forces_current = true;
+  sim.have_restored_forces = false;
   if (!sim.forces_current) {
     // Forces of the current state without advancing the contact histories (dt = 0 in the
     // tangential and rolling springs): every run step advances them exactly once.
@@ -266,7 +273,13 @@ void run_steps(Interpreter& in, long long steps) {
     for (auto& fix : sim.fixes) fix->end_of_step(sim);
     if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in);
     for (auto& dump : sim.dumps) dump->maybe_write(sim);
+    if (sim.restart.every > 0 && sim.step % sim.restart.every == 0) write_periodic_restart(sim);
     progress.update(k);
+    if (const int signal = pending_signal()) {
+      progress.finish();
+      sim.forces_current = true;
+      throw ScriptError(interrupt_message(sim, signal));
+    }
   }
   progress.finish();
   sim.forces_current = true;

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/registry.h"
+#include "core/signals.h"
 #include "core/strings.h"
 
 namespace talus {
@@ -184,6 +185,8 @@ void Interpreter::dispatch(std::vector<std::string> words) {
   const auto it = commands_.find(name);
   if (it == commands_.end()) throw ScriptError(unknown_name_message("command", name, command_names()));
   Arguments arguments(name, std::vector<std::string>(words.begin() + 1, words.end()));
+  if (const int signal = pending_signal())
+    throw ScriptError(std::string("interrupted by ") + signal_name(signal) + " before this command");
   const bool changes_state = it->second.effect == Effect::ChangesState;
   if (changes_state) {
     simulation_->forces_current = false;

@@ -26,6 +26,7 @@ const char* style_name(Variable::Style style) {
     case Variable::Style::String: return "string";
     case Variable::Style::Format: return "format";
     case Variable::Style::Getenv: return "getenv";
+    case Variable::Style::Atom: return "atom";
   }
   return "?";
 }
@@ -95,6 +96,11 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
     replace_check(Variable::Style::Equal);
     variable.style = Variable::Style::Equal;
     variable.values = values;
+  } else if (style == "atom") {
+    require_count(1, "atom FORMULA");
+    replace_check(Variable::Style::Atom);
+    variable.style = Variable::Style::Atom;
+    variable.values = values;
   } else if (style == "string") {
     require_count(1, "string TEXT");
     replace_check(Variable::Style::String);
@@ -114,7 +120,7 @@ void VariableStore::define(const std::vector<std::string>& arguments) {
     variable.values = values;
   } else {
     static const std::vector<std::string> styles{"index",  "loop",   "equal", "string",
-                                                 "format", "getenv", "delete"};
+                                                 "format", "getenv", "atom",  "delete"};
     std::string message = "unknown variable style '" + style + "'";
     const std::string suggestion = closest_match(style, styles);
     if (!suggestion.empty()) message += "; did you mean '" + suggestion + "'?";
@@ -202,6 +208,9 @@ std::string VariableStore::text(const std::string& name) const {
       const char* value = std::getenv(variable->values[0].c_str());
       return value == nullptr ? std::string() : std::string(value);
     }
+    case Variable::Style::Atom:
+      throw ScriptError("atom-style variable '" + name + "' has one value per particle: use it as v_" + name +
+                        " in dump vtk or dump custom");
   }
   return {};
 }
@@ -213,6 +222,7 @@ double VariableStore::number(const std::string& name) const {
     case Variable::Style::Equal: return evaluator_->evaluate(variable->values[0]);
     case Variable::Style::Format: return number(variable->format_source);
     case Variable::Style::Loop: return static_cast<double>(variable->loop_value);
+    case Variable::Style::Atom: (void)text(name); return 0.0;  // text throws: no single value
     default: {
       const std::string value = text(name);
       const auto parsed = parse_double(value);

@@ -1,5 +1,5 @@
 /// \brief Script variables, with the styles and redefinition rules of the LAMMPS `variable`
-/// command: index, loop, equal, string, format, getenv (and `delete`).
+/// command: index, loop, equal, string, format, getenv, atom (and `delete`).
 #pragma once
 
 #include <map>
@@ -12,9 +12,10 @@ namespace talus {
 class Evaluator;
 
 /// One variable. Index and loop variables step through values with `next`; equal variables
-/// hold a formula evaluated each time they are used; format and getenv are evaluated on use.
+/// hold a formula evaluated each time they are used; format and getenv are evaluated on use;
+/// atom variables hold a formula evaluated once per particle (in dumps, see atom_variables.h).
 struct Variable {
-  enum class Style { Index, Loop, Equal, String, Format, Getenv };
+  enum class Style { Index, Loop, Equal, String, Format, Getenv, Atom };
   Style style = Style::String;
   std::vector<std::string> values;  ///< index: the list; string/equal/getenv: one entry
   std::size_t current = 0;          ///< index: position in `values`

@@ -32,7 +32,9 @@ TEST(CollapseFrame, StoppageOfASyntheticFrontIsFound) {
   for (int k = 0; k <= 2000; ++k) {
     const double t = 1e-3 * k;
     detector.add(t, 0.1 * std::min(t, 1.0));
-    if (t < 1.0 + 0.05 - 1e-9) EXPECT_FALSE(detector.stopped()) << t;
+    if (t < 1.0 + 0.05 - 1e-9) {
+      EXPECT_FALSE(detector.stopped()) << t;
+    }
   }
   ASSERT_TRUE(detector.stopped());
   EXPECT_NEAR(detector.stop_time(), 1.0, 1e-3 + 1e-12);

@@ -1,0 +1,299 @@
+/// \brief `dump ID GROUP vtk N DIR/NAME_*.vtp [FIELD ...]`: one VTK XML PolyData file per dump,
+/// written with the VTK library (appended raw binary, zlib-compressed), the particles as vertices
+/// with point data (id, type, diameter, velocity, angular velocity, force, ...), the simulated
+/// time and step as field data (TimeValue, STEP), and a ParaView collection NAME.pvd listing
+/// every file with its time. Each .vtp and the .pvd are written to a temporary name and renamed,
+/// so a file on disk is always complete, and the .pvd can be opened while the run goes on.
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkFloatArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkTypeInt64Array.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "core/error.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+#include "output/dump.h"
+#include "particles/atom_variables.h"
+
+namespace talus {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The point-data arrays a vtk dump can write.
+const std::vector<std::string>& vtk_fields() {
+  static const std::vector<std::string> names{"id",       "type",  "diameter", "radius", "mass",  "density",
+                                              "velocity", "omega", "force",    "torque", "frozen"};
+  return names;
+}
+
+class DumpVtk : public Dump {
+ public:
+  explicit DumpVtk(DumpContext& c) : Dump(c.id, c.group, c.group_bit, c.every, c.file), in_(c.interpreter) {
+    const std::string& name = file();
+    if (name.find('*') == std::string::npos || name.find('*') != name.rfind('*'))
+      throw ScriptError(
+          "dump vtk needs one '*' in the file name (replaced by the step), e.g. out/particles_*.vtp");
+    if (fs::path(name).filename().string().find('*') == std::string::npos)
+      throw ScriptError("dump vtk: the '*' must be in the file name, not in a directory, got '" + name + "'");
+    if (name.size() < 4 || name.substr(name.size() - 4) != ".vtp")
+      throw ScriptError("dump vtk writes VTK XML PolyData: the file name must end in .vtp, got '" + name +
+                        "'");
+    // NAME_*.vtp -> NAME.pvd (the separator before '*' is dropped).
+    std::string stem = name.substr(0, name.find('*'));
+    while (!stem.empty() && (stem.back() == '_' || stem.back() == '.' || stem.back() == '-')) stem.pop_back();
+    if (stem.empty() || stem.back() == '/') stem += "particles";
+    collection_ = stem + ".pvd";
+    set_fields(c.args);
+  }
+
+  bool modify(const std::string& keyword, Arguments& args) override {
+    if (keyword == "precision") {
+      single_ = args.keyword("vtk precision", {"single", "double"}) == "single";
+    } else if (keyword == "frozen") {
+      include_frozen_ = args.yes_no("frozen");
+    } else if (keyword == "compression") {
+      compress_ = args.yes_no("compression");
+    } else if (keyword == "fields") {
+      set_fields(args);
+    } else {
+      return false;
+    }
+    return true;
+  }
+
+ protected:
+  void write(const Simulation& sim) override {
+    const ParticleStore& p = sim.particles;
+    std::vector<std::size_t> chosen;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if ((p.mask[i] & group_bit()) && (include_frozen_ || !p.frozen[i])) chosen.push_back(i);
+    const auto count = static_cast<vtkIdType>(chosen.size());
+
+    vtkNew<vtkPolyData> data;
+    vtkNew<vtkPoints> points;
+    points->SetDataType(single_ ? VTK_FLOAT : VTK_DOUBLE);
+    points->SetNumberOfPoints(count);
+    vtkNew<vtkCellArray> vertices;
+    vertices->AllocateExact(count, count);
+    for (vtkIdType k = 0; k < count; ++k) {
+      const Vec3& x = p.x[chosen[static_cast<std::size_t>(k)]];
+      points->SetPoint(k, x.x, x.y, x.z);
+      vertices->InsertNextCell(1, &k);
+    }
+    data->SetPoints(points);
+    data->SetVerts(vertices);
+
+    for (const auto& field : fields_) {
+      if (field == "id") {
+        vtkNew<vtkTypeInt64Array> ids;
+        ids->SetName("id");
+        ids->SetNumberOfTuples(count);
+        for (vtkIdType k = 0; k < count; ++k) ids->SetValue(k, p.id[chosen[static_cast<std::size_t>(k)]]);
+        data->GetPointData()->AddArray(ids);
+      } else if (field == "type" || field == "frozen") {
+        vtkNew<vtkIntArray> values;
+        values->SetName(field.c_str());
+        values->SetNumberOfTuples(count);
+        for (vtkIdType k = 0; k < count; ++k) {
+          const std::size_t i = chosen[static_cast<std::size_t>(k)];
+          values->SetValue(k, field == "type" ? p.type[i] : p.frozen[i]);
+        }
+        data->GetPointData()->AddArray(values);
+      } else if (field.rfind("v_", 0) == 0) {
+        const std::vector<double> values = evaluate_atom_variable(in_, field.substr(2));
+        vtkSmartPointer<vtkDataArray> array = new_real_array(field);
+        array->SetNumberOfTuples(count);
+        for (vtkIdType k = 0; k < count; ++k)
+          array->SetComponent(k, 0, values[chosen[static_cast<std::size_t>(k)]]);
+        data->GetPointData()->AddArray(array);
+      } else {
+        add_real_array(data, field, chosen, p);
+      }
+    }
+    vtkNew<vtkDoubleArray> time;
+    time->SetName("TimeValue");
+    time->InsertNextValue(sim.time);
+    data->GetFieldData()->AddArray(time);
+    vtkNew<vtkTypeInt64Array> step;
+    step->SetName("STEP");
+    step->InsertNextValue(sim.step);
+    data->GetFieldData()->AddArray(step);
+
+    const std::string target = file_for_step(sim.step);
+    const std::string temporary = target + ".tmp";
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(temporary.c_str());
+    writer->SetInputData(data);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();
+    if (compress_)
+      writer->SetCompressorTypeToZLib();
+    else
+      writer->SetCompressorTypeToNone();
+    const fs::path directory = fs::path(target).parent_path();
+    if (!directory.empty() && !fs::is_directory(directory))
+      throw ScriptError("dump vtk: cannot write '" + target + "': the directory '" + directory.string() +
+                        "' does not exist");
+    // VTK's own messages are silenced while writing: the error below says what failed.
+    const int warnings = vtkObject::GetGlobalWarningDisplay();
+    vtkObject::GlobalWarningDisplayOff();
+    const bool written = writer->Write() == 1 && writer->GetErrorCode() == 0;
+    vtkObject::SetGlobalWarningDisplay(warnings);
+    if (!written) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw ScriptError("dump vtk: cannot write '" + target + "' (does its directory exist?)");
+    }
+    rename_or_throw(temporary, target);
+    entries_.push_back({sim.time, fs::path(target).filename().string(), sim.step});
+    write_collection(target);
+  }
+
+ private:
+  struct Entry {
+    double time;
+    std::string file;
+    long long step;
+  };
+
+  void set_fields(Arguments& args) {
+    std::vector<std::string> chosen;
+    while (!args.done()) {
+      const std::string name = args.word("vtk field");
+      for (const auto& earlier : chosen)
+        if (earlier == name) throw ScriptError("dump vtk field '" + name + "' is listed twice");
+      if (name.rfind("v_", 0) == 0) {
+        check_atom_variable(in_, name.substr(2));
+        chosen.push_back(name);
+        continue;
+      }
+      bool known = false;
+      for (const auto& field : vtk_fields()) known = known || field == name;
+      if (!known)
+        throw ScriptError(unknown_name_message("dump vtk field", name, vtk_fields()) +
+                          ", or v_NAME (atom-style variable)");
+      chosen.push_back(name);
+    }
+    fields_ = chosen.empty()
+                  ? std::vector<std::string>{"id", "type", "diameter", "velocity", "omega", "force"}
+                  : chosen;
+  }
+
+  /// A real-valued array (one or three components) in the chosen precision.
+  void add_real_array(vtkPolyData* data, const std::string& field, const std::vector<std::size_t>& chosen,
+                      const ParticleStore& p) const {
+    const std::vector<Vec3>* vector = field == "velocity" ? &p.v
+                                      : field == "omega"  ? &p.omega
+                                      : field == "force"  ? &p.f
+                                      : field == "torque" ? &p.torque
+                                                          : nullptr;
+    vtkSmartPointer<vtkDataArray> array = new_real_array(field);
+    array->SetNumberOfComponents(vector != nullptr ? 3 : 1);
+    array->SetNumberOfTuples(static_cast<vtkIdType>(chosen.size()));
+    for (std::size_t k = 0; k < chosen.size(); ++k) {
+      const std::size_t i = chosen[k];
+      const auto row = static_cast<vtkIdType>(k);
+      if (vector != nullptr) {
+        const Vec3& v = (*vector)[i];
+        array->SetComponent(row, 0, v.x);
+        array->SetComponent(row, 1, v.y);
+        array->SetComponent(row, 2, v.z);
+      } else {
+        const double value = field == "diameter" ? 2.0 * p.radius[i]
+                             : field == "radius" ? p.radius[i]
+                             : field == "mass"   ? p.mass[i]
+                                                 : p.density[i];
+        array->SetComponent(row, 0, value);
+      }
+    }
+    data->GetPointData()->AddArray(array);
+  }
+
+  /// An empty real array named `name` in the chosen precision.
+  vtkSmartPointer<vtkDataArray> new_real_array(const std::string& name) const {
+    vtkSmartPointer<vtkDataArray> array;
+    if (single_)
+      array = vtkSmartPointer<vtkFloatArray>::New();
+    else
+      array = vtkSmartPointer<vtkDoubleArray>::New();
+    array->SetName(name.c_str());
+    return array;
+  }
+
+  /// `text` with the five XML special characters escaped (for attribute values).
+  static std::string xml_escaped(const std::string& text) {
+    std::string escaped;
+    for (const char c : text) {
+      switch (c) {
+        case '&': escaped += "&amp;"; break;
+        case '<': escaped += "&lt;"; break;
+        case '>': escaped += "&gt;"; break;
+        case '"': escaped += "&quot;"; break;
+        case '\'': escaped += "&apos;"; break;
+        default: escaped += c;
+      }
+    }
+    return escaped;
+  }
+
+  static void rename_or_throw(const std::string& from, const std::string& to) {
+    std::error_code error;
+    fs::rename(from, to, error);
+    if (error)
+      throw ScriptError("dump vtk: cannot rename '" + from + "' to '" + to + "': " + error.message());
+  }
+
+  /// The ParaView collection: every file written so far with its simulated time.
+  void write_collection(const std::string& last_file) const {
+    const std::string temporary = collection_ + ".tmp";
+    {
+      std::ofstream out(temporary);
+      if (!out) throw ScriptError("dump vtk: cannot write '" + collection_ + "'");
+      // The .vtp files are named relative to the .pvd, which ParaView expects in the same directory.
+      const fs::path relative =
+          fs::path(last_file).parent_path().lexically_relative(fs::path(collection_).parent_path());
+      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+             "byte_order=\"LittleEndian\">\n"
+             "  <Collection>\n";
+      char time[64];
+      for (const auto& entry : entries_) {
+        std::snprintf(time, sizeof time, "%.17g", entry.time);
+        const fs::path name =
+            relative.empty() || relative == "." ? fs::path(entry.file) : relative / entry.file;
+        out << "    <DataSet timestep=\"" << time << "\" group=\"\" part=\"0\" file=\""
+            << xml_escaped(name.string()) << "\"/>\n";
+      }
+      out << "  </Collection>\n</VTKFile>\n";
+      out.flush();
+      if (!out) throw ScriptError("dump vtk: writing '" + collection_ + "' failed");
+    }
+    rename_or_throw(temporary, collection_);
+  }
+
+  Interpreter& in_;
+  std::vector<std::string> fields_;
+  std::string collection_;
+  std::vector<Entry> entries_;
+  bool single_ = false, include_frozen_ = true, compress_ = true;
+};
+
+}  // namespace
+
+std::unique_ptr<Dump> make_dump_vtk(DumpContext& context) {
+  return std::make_unique<DumpVtk>(context);
+}
+
+}  // namespace talus
