@@ -11,3 +11,7 @@ target_link_libraries(talus_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PkgConfi
 add_executable(talus app/main.cpp)
 target_link_libraries(talus PRIVATE talus_lib)
 set_target_properties(talus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The contact lanes must compute what the scalar contact law computes, bit for bit: no fused
+# multiply-adds in their instruction-set clones.
+set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fopt-info-vec-optimized")

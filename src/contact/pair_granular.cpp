@@ -1,8 +1,12 @@
 #include "contact/pair_granular.h"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "contact/hertz_lanes.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/simulation.h"
@@ -151,10 +155,127 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   }
 }
 
+/// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
+/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region; each thread owns
+/// a contiguous range of first particles (rows) and the pairs of those rows:
+///   1. it lists which of its pairs touch (a branch-free compaction; contacts that just opened
+///      have their history and results cleared),
+///   2. it evaluates those contacts in blocks of eight, then, in pair order, adds each force and
+///      torque to the first particle and keeps them in the pair for the second one,
+///   3. after a barrier, it adds to each particle of its range the pairs where it is second.
+/// Every sum runs in the same order as in compute_pairs (partners by global id, starting from
+/// zero forces), and a lane computes what the scalar code computes, so the two loops give the
+/// same bits, for any number of threads.
+void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
+  ParticleStore& P = sim.particles;
+  NeighborList& list = sim.neighbors;
+  const Domain& domain = sim.domain;
+  const double dt = sim.dt;
+  const auto n = static_cast<std::ptrdiff_t>(P.size());
+  const bool threaded = n >= kParallelMinimum;
+  const auto max_threads = static_cast<std::size_t>(threaded ? omp_get_max_threads() : 1);
+  if (list.contact_scratch.size() < max_threads) list.contact_scratch.resize(max_threads);
+
+#pragma omp parallel if (threaded)
+  {
+    const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
+    const auto threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
+    const std::ptrdiff_t begin = n * thread / threads, end = n * (thread + 1) / threads;
+    std::vector<std::uint32_t>& contacts = list.contact_scratch[static_cast<std::size_t>(thread)];
+    const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
+    contacts.resize(end_pair - first_pair);
+
+    // 1. Which pairs touch.
+    std::size_t count = 0;
+    for (std::uint32_t p = first_pair; p < end_pair; ++p) {
+      const std::uint32_t i = list.first[p], j = list.second[p];
+      const double radsum = P.radius[i] + P.radius[j];
+      const bool touch = norm2(domain.minimum_image(P.x[i] - P.x[j])) < radsum * radsum;
+      contacts[count] = p;
+      count += touch ? 1 : 0;
+      if (list.touching[p] > static_cast<std::uint8_t>(touch)) {  // just opened (rare)
+        list.shear[p] = Vec3{};
+        list.pair_force[p] = Vec3{};
+        list.pair_lever[p] = Vec3{};
+      }
+      list.touching[p] = touch ? 1 : 0;
+    }
+
+    // 2. The contacts, eight at a time; results applied in pair order.
+    HertzLanes lanes;
+    constexpr std::size_t width = HertzLanes::kWidth;
+    for (std::size_t block = 0; block < count; block += width) {
+      const std::size_t used = std::min(width, count - block);
+      for (std::size_t l = 0; l < width; ++l) {
+        // Padding lanes repeat the block's first contact; their results are not used.
+        const std::uint32_t p = contacts[block + (l < used ? l : 0)];
+        const std::uint32_t i = list.first[p], j = list.second[p];
+        const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
+        const double ri = P.radius[i], rj = P.radius[j];
+        lanes.dx[l] = del.x;
+        lanes.dy[l] = del.y;
+        lanes.dz[l] = del.z;
+        lanes.radius_i[l] = ri;
+        lanes.radius_j[l] = rj;
+        lanes.inverse_mass_i[l] = P.inv_mass[i] * static_cast<double>(1 - P.frozen[i]);
+        lanes.inverse_mass_j[l] = P.inv_mass[j] * static_cast<double>(1 - P.frozen[j]);
+        const Vec3 v = P.v[i] - P.v[j];
+        const Vec3 w = ri * P.omega[i] + rj * P.omega[j];
+        lanes.vx[l] = v.x;
+        lanes.vy[l] = v.y;
+        lanes.vz[l] = v.z;
+        lanes.wx[l] = w.x;
+        lanes.wy[l] = w.y;
+        lanes.wz[l] = w.z;
+        const PairCoefficients& c = pair.coefficients(P.type[i], P.type[j]);
+        lanes.y_star[l] = c.y_star;
+        lanes.g_star[l] = c.g_star;
+        lanes.damping_n[l] = c.damping_n;
+        lanes.damping_t[l] = c.damping_t;
+        lanes.friction[l] = c.friction;
+        lanes.sx[l] = list.shear[p].x;
+        lanes.sy[l] = list.shear[p].y;
+        lanes.sz[l] = list.shear[p].z;
+      }
+      evaluate_hertz_lanes(lanes, dt);
+      for (std::size_t l = 0; l < used; ++l) {
+        const std::uint32_t p = contacts[block + l];
+        const std::uint32_t i = list.first[p];
+        const Vec3 force{lanes.fx[l], lanes.fy[l], lanes.fz[l]};
+        const Vec3 lever{lanes.lx[l], lanes.ly[l], lanes.lz[l]};
+        list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
+        P.f[i] += force;
+        P.torque[i] += P.radius[i] * lever;
+        list.pair_force[p] = force;
+        list.pair_lever[p] = lever;
+      }
+    }
+
+#pragma omp barrier
+    // 3. The pairs where each particle of the range is second.
+    for (std::ptrdiff_t k = begin; k < end; ++k) {
+      Vec3 force, torque;
+      const double radius = P.radius[k];
+      for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
+        const std::uint32_t p = list.incidence[e];
+        force -= list.pair_force[p];  // zero for pairs not in contact
+        torque += radius * list.pair_lever[p];
+      }
+      P.f[k] += force;
+      P.torque[k] += torque;
+    }
+  }
+}
+
 template <NormalModel Normal>
 void dispatch_rolling(Simulation& sim, const PairGranular& pair) {
   switch (pair.settings().rolling) {
-    case RollingModel::None: compute_pairs<Normal, RollingModel::None>(sim, pair); break;
+    case RollingModel::None:
+      if constexpr (Normal == NormalModel::Hertz)
+        compute_hertz_pairs(sim, pair);
+      else
+        compute_pairs<Normal, RollingModel::None>(sim, pair);
+      break;
     case RollingModel::ConstantTorque: compute_pairs<Normal, RollingModel::ConstantTorque>(sim, pair); break;
     case RollingModel::ElasticPlastic: compute_pairs<Normal, RollingModel::ElasticPlastic>(sim, pair); break;
   }

@@ -70,6 +70,8 @@ class NeighborList {
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
   // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
+  /// Scratch of the Hertz pair loop: the touching pairs of each thread's rows (one list per thread).
+  std::vector<std::vector<std::uint32_t>> contact_scratch;
 
  private:
   std::vector<Vec3> x_at_build_;
