@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -156,16 +157,17 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
-/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region; each thread owns
-/// a contiguous range of first particles (rows) and the pairs of those rows:
-///   1. it lists which of its pairs touch (a branch-free compaction; contacts that just opened
-///      have their history and results cleared),
-///   2. it evaluates those contacts in blocks of eight, then, in pair order, adds each force and
-///      torque to the first particle and keeps them in the pair for the second one,
-///   3. after a barrier, it adds to each particle of its range the pairs where it is second.
-/// Every sum runs in the same order as in compute_pairs (partners by global id, starting from
-/// zero forces), and a lane computes what the scalar code computes, so the two loops give the
-/// same bits, for any number of threads.
+/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region in three phases,
+/// each split evenly over the threads:
+///   1. pairs (split by pair count): which touch, listed with their separation (a branch-free
+///      compaction; contacts that just opened have their history and results cleared);
+///   2. contacts (split by contact count over all threads' lists): evaluated in blocks of eight,
+///      each pair keeping its force, lever and updated history;
+///   3. particles (rows split by pair count): the sum over the pairs where the particle is first,
+///      then over those where it is second (incidence list).
+/// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
+/// lane computes what the scalar code computes, so the two loops give the same bits, for any
+/// number of threads.
 void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
@@ -175,23 +177,34 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   const bool threaded = n >= kParallelMinimum;
   const auto max_threads = static_cast<std::size_t>(threaded ? omp_get_max_threads() : 1);
   if (list.contact_scratch.size() < max_threads) list.contact_scratch.resize(max_threads);
+  std::vector<std::size_t> contact_start(max_threads + 1, 0);  // prefix sums of the lists' sizes
 
 #pragma omp parallel if (threaded)
   {
-    const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
-    const auto threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
-    const std::ptrdiff_t begin = n * thread / threads, end = n * (thread + 1) / threads;
-    std::vector<std::uint32_t>& contacts = list.contact_scratch[static_cast<std::size_t>(thread)];
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    // Rows split so that each thread gets about the same number of pairs.
+    const auto row_start = [&](std::size_t t) -> std::ptrdiff_t {
+      if (t == 0) return 0;
+      if (t == threads) return n;
+      const std::size_t target = list.pair_count() * t / threads;
+      return std::lower_bound(list.row_offset.begin(), list.row_offset.end() - 1, target) -
+             list.row_offset.begin();
+    };
+    const std::ptrdiff_t begin = row_start(thread), end = row_start(thread + 1);
+    ContactScratch& scratch = list.contact_scratch[thread];
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
-    contacts.resize(end_pair - first_pair);
+    scratch.resize(end_pair - first_pair);
 
-    // 1. Which pairs touch.
+    // 1. Which pairs touch, with their separation.
     std::size_t count = 0;
     for (std::uint32_t p = first_pair; p < end_pair; ++p) {
       const std::uint32_t i = list.first[p], j = list.second[p];
       const double radsum = P.radius[i] + P.radius[j];
-      const bool touch = norm2(domain.minimum_image(P.x[i] - P.x[j])) < radsum * radsum;
-      contacts[count] = p;
+      const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
+      const bool touch = norm2(del) < radsum * radsum;
+      scratch.pair[count] = p;
+      scratch.separation[count] = del;
       count += touch ? 1 : 0;
       if (list.touching[p] > static_cast<std::uint8_t>(touch)) {  // just opened (rare)
         list.shear[p] = Vec3{};
@@ -200,17 +213,33 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       }
       list.touching[p] = touch ? 1 : 0;
     }
+    scratch.count = count;
+#pragma omp barrier
+#pragma omp single
+    for (std::size_t t = 0; t < threads; ++t)
+      contact_start[t + 1] = contact_start[t] + list.contact_scratch[t].count;
+    // (the implicit barrier of single publishes contact_start)
 
-    // 2. The contacts, eight at a time; results applied in pair order.
+    // 2. This thread's share of all contacts, eight at a time.
+    const std::size_t total = contact_start[threads];
+    const std::size_t mine_begin = total * thread / threads, mine_end = total * (thread + 1) / threads;
     HertzLanes lanes;
     constexpr std::size_t width = HertzLanes::kWidth;
-    for (std::size_t block = 0; block < count; block += width) {
-      const std::size_t used = std::min(width, count - block);
+    std::array<std::uint32_t, width> block_pairs{};
+    std::size_t owner = 0;  // the thread whose list holds contact number g
+    for (std::size_t block = mine_begin; block < mine_end; block += width) {
+      const std::size_t used = std::min(width, mine_end - block);
       for (std::size_t l = 0; l < width; ++l) {
         // Padding lanes repeat the block's first contact; their results are not used.
-        const std::uint32_t p = contacts[block + (l < used ? l : 0)];
+        const std::size_t g = block + (l < used ? l : 0);
+        while (g >= contact_start[owner + 1]) ++owner;
+        while (g < contact_start[owner]) --owner;
+        const ContactScratch& list_of_owner = list.contact_scratch[owner];
+        const std::size_t slot = g - contact_start[owner];
+        const std::uint32_t p = list_of_owner.pair[slot];
+        block_pairs[l] = p;
         const std::uint32_t i = list.first[p], j = list.second[p];
-        const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
+        const Vec3& del = list_of_owner.separation[slot];
         const double ri = P.radius[i], rj = P.radius[j];
         lanes.dx[l] = del.x;
         lanes.dy[l] = del.y;
@@ -239,26 +268,29 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       }
       evaluate_hertz_lanes(lanes, dt);
       for (std::size_t l = 0; l < used; ++l) {
-        const std::uint32_t p = contacts[block + l];
-        const std::uint32_t i = list.first[p];
-        const Vec3 force{lanes.fx[l], lanes.fy[l], lanes.fz[l]};
-        const Vec3 lever{lanes.lx[l], lanes.ly[l], lanes.lz[l]};
+        const std::uint32_t p = block_pairs[l];
         list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
-        P.f[i] += force;
-        P.torque[i] += P.radius[i] * lever;
-        list.pair_force[p] = force;
-        list.pair_lever[p] = lever;
+        list.pair_force[p] = Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]};
+        list.pair_lever[p] = Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]};
       }
     }
 
 #pragma omp barrier
-    // 3. The pairs where each particle of the range is second.
+    // 3. Each particle of the range: the pairs where it is first, then those where it is second
+    // (pairs not in contact hold zero).
     for (std::ptrdiff_t k = begin; k < end; ++k) {
-      Vec3 force, torque;
       const double radius = P.radius[k];
+      Vec3 row_force, row_torque;
+      for (std::uint32_t p = list.row_offset[k]; p < list.row_offset[k + 1]; ++p) {
+        row_force += list.pair_force[p];
+        row_torque += radius * list.pair_lever[p];
+      }
+      P.f[k] += row_force;
+      P.torque[k] += row_torque;
+      Vec3 force, torque;
       for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
         const std::uint32_t p = list.incidence[e];
-        force -= list.pair_force[p];  // zero for pairs not in contact
+        force -= list.pair_force[p];
         torque += radius * list.pair_lever[p];
       }
       P.f[k] += force;

@@ -37,6 +37,17 @@ struct SavedContact {
   Vec3 roll;                                ///< epsd rolling spring, seen from `first` (zero without)
 };
 
+/// The touching pairs found by one thread in one force evaluation.
+struct ContactScratch {
+  std::vector<std::uint32_t> pair;
+  std::vector<Vec3> separation;  ///< x_first - x_second (minimum image)
+  std::size_t count = 0;         ///< entries in use
+  void resize(std::size_t size) {
+    pair.resize(size);
+    separation.resize(size);
+  }
+};
+
 /// The pair list with its contact history.
 class NeighborList {
  public:
@@ -70,8 +81,9 @@ class NeighborList {
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
   // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
-  /// Scratch of the Hertz pair loop: the touching pairs of each thread's rows (one list per thread).
-  std::vector<std::vector<std::uint32_t>> contact_scratch;
+  /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows and their
+  /// separations.
+  std::vector<ContactScratch> contact_scratch;
 
  private:
   std::vector<Vec3> x_at_build_;
