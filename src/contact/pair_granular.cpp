@@ -159,8 +159,8 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
 /// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region in three phases,
 /// each split evenly over the threads:
-///   1. pairs (split by pair count): which touch, listed with their separation (a branch-free
-///      compaction; contacts that just opened have their history and results cleared);
+///   1. pairs (split by pair count): which touch (a branch-free compaction into a list of
+///      contacts; contacts that just opened have their history and results cleared);
 ///   2. contacts (split by contact count over all threads' lists): evaluated in blocks of eight,
 ///      each pair keeping its force, lever and updated history;
 ///   3. particles (rows split by pair count): the sum over the pairs where the particle is first,
@@ -196,15 +196,13 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
     scratch.resize(end_pair - first_pair);
 
-    // 1. Which pairs touch, with their separation.
+    // 1. Which pairs touch.
     std::size_t count = 0;
     for (std::uint32_t p = first_pair; p < end_pair; ++p) {
       const std::uint32_t i = list.first[p], j = list.second[p];
       const double radsum = P.radius[i] + P.radius[j];
-      const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
-      const bool touch = norm2(del) < radsum * radsum;
+      const bool touch = norm2(domain.minimum_image(P.x[i] - P.x[j])) < radsum * radsum;
       scratch.pair[count] = p;
-      scratch.separation[count] = del;
       count += touch ? 1 : 0;
       if (list.touching[p] > static_cast<std::uint8_t>(touch)) {  // just opened (rare)
         list.shear[p] = Vec3{};
@@ -239,7 +237,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
         const std::uint32_t p = list_of_owner.pair[slot];
         block_pairs[l] = p;
         const std::uint32_t i = list.first[p], j = list.second[p];
-        const Vec3& del = list_of_owner.separation[slot];
+        const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
         const double ri = P.radius[i], rj = P.radius[j];
         lanes.dx[l] = del.x;
         lanes.dy[l] = del.y;

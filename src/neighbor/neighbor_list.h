@@ -39,13 +39,9 @@ struct SavedContact {
 
 /// The touching pairs found by one thread in one force evaluation.
 struct ContactScratch {
-  std::vector<std::uint32_t> pair;
-  std::vector<Vec3> separation;  ///< x_first - x_second (minimum image)
-  std::size_t count = 0;         ///< entries in use
-  void resize(std::size_t size) {
-    pair.resize(size);
-    separation.resize(size);
-  }
+  std::vector<std::uint32_t> pair;  ///< pair indices; the first `count` are in use
+  std::size_t count = 0;
+  void resize(std::size_t size) { pair.resize(size); }
 };
 
 /// The pair list with its contact history.
@@ -81,8 +77,7 @@ class NeighborList {
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
   // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
-  /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows and their
-  /// separations.
+  /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows.
   std::vector<ContactScratch> contact_scratch;
 
  private:
