@@ -367,6 +367,24 @@ std::unique_ptr<PairGranular> make_native(Arguments& args, NormalModel normal, c
 
 }  // namespace
 
+void PairGranular::compute_reference(Simulation& sim) const {
+  const bool hertz = settings_.normal == NormalModel::Hertz;
+  switch (settings_.rolling) {
+    case RollingModel::None:
+      hertz ? compute_pairs<NormalModel::Hertz, RollingModel::None>(sim, *this)
+            : compute_pairs<NormalModel::Hooke, RollingModel::None>(sim, *this);
+      break;
+    case RollingModel::ConstantTorque:
+      hertz ? compute_pairs<NormalModel::Hertz, RollingModel::ConstantTorque>(sim, *this)
+            : compute_pairs<NormalModel::Hooke, RollingModel::ConstantTorque>(sim, *this);
+      break;
+    case RollingModel::ElasticPlastic:
+      hertz ? compute_pairs<NormalModel::Hertz, RollingModel::ElasticPlastic>(sim, *this)
+            : compute_pairs<NormalModel::Hooke, RollingModel::ElasticPlastic>(sim, *this);
+      break;
+  }
+}
+
 void PairGranular::compute(Simulation& sim) const {
   if (settings_.normal == NormalModel::Hertz)
     dispatch_rolling<NormalModel::Hertz>(sim, *this);

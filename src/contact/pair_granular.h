@@ -37,6 +37,9 @@ class PairGranular {
 
   /// Adds all particle-particle contact forces and torques to sim.particles.f / torque.
   void compute(Simulation& sim) const;
+  /// The same forces through the scalar reference loop only (no SIMD lanes): the tests check
+  /// that compute() gives its bits.
+  void compute_reference(Simulation& sim) const;
   /// Elastic energy stored in the particle-particle contacts (J): Hertz 8/15 Y* sqrt(R*)
   /// delta^(5/2) (the integral of k_n delta), Hooke 1/2 k_n delta^2, plus the tangential
   /// spring 1/2 k_t |xi|^2.

@@ -1,0 +1,77 @@
+// The SIMD Hertz pair loop gives the bits of the scalar reference loop: forces, torques and
+// the updated tangential histories of a collapsing pile (sliding and sticking contacts, frozen
+// partners), on one and on two threads.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+
+#include "support/dem_fixture.h"
+
+namespace talus {
+namespace {
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
+  testing::ScriptRunner runner;
+  // 2,400 grains (enough for the threaded path) collapsing on a frozen base for 1500 steps.
+  runner.run(
+      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\ncreate_box 2 "
+      "box\n"
+      "material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"
+      "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
+      "region base block 0 0.06 0 0.001 0 0.006\ncreate_particles 2 lattice base diameter constant 0.001 "
+      "density 2650\n"
+      "region column block 0 0.02 0.001 0.02 0 0.006\n"
+      "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
+      "group base type 2\nfix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
+      "fix back all wall/gran xplane 0 type 1\nfix move all nve/sphere\nrun 1500\n");
+  Simulation& sim = runner.interpreter().simulation();
+  ASSERT_GT(sim.particles.size(), 2048u);
+  ASSERT_GT(sim.neighbors.touching_count(), 3000u);
+  const std::vector<Vec3> shear = sim.neighbors.shear;
+  const std::vector<std::uint8_t> touching = sim.neighbors.touching;
+  auto evaluate = [&](bool lanes, int threads) {
+    sim.neighbors.shear = shear;
+    sim.neighbors.touching = touching;
+    std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+    std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    if (lanes)
+      sim.pair->compute(sim);
+    else
+      sim.pair->compute_reference(sim);
+    omp_set_num_threads(before);
+    return std::vector<std::vector<Vec3>>{sim.particles.f, sim.particles.torque, sim.neighbors.shear};
+  };
+  const auto reference = evaluate(false, 1);
+  for (int threads : {1, 2}) {
+    const auto result = evaluate(true, threads);
+    EXPECT_TRUE(same_bits(result[0], reference[0])) << "forces differ, " << threads << " thread(s)";
+    EXPECT_TRUE(same_bits(result[1], reference[1])) << "torques differ, " << threads << " thread(s)";
+    EXPECT_TRUE(same_bits(result[2], reference[2])) << "shear histories differ, " << threads << " thread(s)";
+  }
+  // Some contacts slide (Coulomb limit) and some stick, so both branches were compared.
+  std::size_t sliding = 0;
+  for (std::size_t p = 0; p < sim.neighbors.pair_count(); ++p) {
+    if (!sim.neighbors.touching[p]) continue;
+    const std::uint32_t i = sim.neighbors.first[p], j = sim.neighbors.second[p];
+    const Vec3 del = sim.domain.minimum_image(sim.particles.x[i] - sim.particles.x[j]);
+    const double r = norm(del), delta = sim.particles.radius[i] + sim.particles.radius[j] - r;
+    const double r_eff = sim.particles.radius[i] * sim.particles.radius[j] /
+                         (sim.particles.radius[i] + sim.particles.radius[j]);
+    const PairCoefficients& c = sim.pair->coefficients(sim.particles.type[i], sim.particles.type[j]);
+    const double kt = 8.0 * c.g_star * std::sqrt(r_eff * delta);
+    const double fn_elastic = 4.0 / 3.0 * c.y_star * std::sqrt(r_eff * delta) * delta;
+    if (kt * norm(sim.neighbors.shear[p]) > 0.99 * c.friction * fn_elastic) ++sliding;
+  }
+  EXPECT_GT(sliding, 10u);
+  EXPECT_LT(sliding, sim.neighbors.touching_count());
+}
+
+}  // namespace
+}  // namespace talus
