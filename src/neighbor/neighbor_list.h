@@ -53,6 +53,14 @@ class NeighborList {
   /// True when some particle moved more than skin/2 since the last build (or the particle
   /// count changed). Global ids must stay below 2^63.
   [[nodiscard]] bool moved_too_far(const ParticleStore& particles, const Domain& domain) const;
+  /// Whether particle i, now at x, moved more than skin/2 since the last build (the test of
+  /// moved_too_far for one particle, for loops that do other work on the way). The caller checks
+  /// that the particle count is that of the last build (built_for).
+  [[nodiscard]] bool moved_too_far(std::size_t i, const Vec3& x, const Domain& domain) const {
+    // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
+    return !(norm2(domain.minimum_image(x - x_at_build_[i])) <= 0.25 * skin_ * skin_);
+  }
+  [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
   /// Forgets all pairs and history (after particles were added or removed between runs the
   /// next build still transfers history by id).
   [[nodiscard]] std::size_t pair_count() const { return first.size(); }

@@ -73,32 +73,50 @@ void sort_particles(Simulation& sim) {
   sim.last_sort_step = sim.step;
 }
 
-/// Brings particles that crossed a periodic face back into the box, every step, so that the
-/// coordinates (and their rounding) depend only on the trajectory, not on when lists are built.
-void wrap_periodic(Simulation& sim) {
-  const Domain& domain = sim.domain;
-  if (!domain.periodic[0] && !domain.periodic[1] && !domain.periodic[2]) return;
-  auto& x = sim.particles.x;
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < n; ++i) domain.wrap(x[i]);
-}
-
 bool uses_rolling(const Simulation& sim) {
   return sim.pair && sim.pair->settings().rolling != RollingModel::None;
 }
 
-/// Zeroes forces and evaluates pair and fix forces at the current state.
+/// Evaluates pair and fix forces at the current state (forces and torques must be zero).
 void compute_forces(Simulation& sim) {
-  ParticleStore& p = sim.particles;
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    p.f[i] = Vec3{};
-    p.torque[i] = Vec3{};
-  }
   if (sim.pair) sim.pair->compute(sim);
   for (auto& fix : sim.fixes) fix->post_force(sim);
+}
+
+/// Zeroes forces and evaluates them at the current state.
+void compute_forces_afresh(Simulation& sim) {
+  std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+  std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  compute_forces(sim);
+}
+
+/// The per-particle work between the drift and the force evaluation of a step, in one pass:
+/// positions wrapped across periodic faces, forces and torques zeroed (the drift used the old
+/// ones), and, when `check_moved`, whether a particle moved more than skin/2 since the last
+/// neighbour build. Returns that (always false without `check_moved`).
+bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
+  ParticleStore& p = sim.particles;
+  const Domain& domain = sim.domain;
+  const NeighborList& list = sim.neighbors;
+  const bool periodic = domain.periodic[0] || domain.periodic[1] || domain.periodic[2];
+  // A changed particle count means a rebuild anyway (and no per-particle comparison).
+  if (check_moved && !list.built_for(p.size())) {
+    check_moved = false;
+    for (std::size_t i = 0; i < p.size(); ++i) domain.wrap(p.x[i]);
+    std::fill(p.f.begin(), p.f.end(), Vec3{});
+    std::fill(p.torque.begin(), p.torque.end(), Vec3{});
+    return true;
+  }
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  int moved = 0;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum) reduction(| : moved)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    if (periodic) domain.wrap(p.x[i]);
+    p.f[i] = Vec3{};
+    p.torque[i] = Vec3{};
+    if (check_moved && list.moved_too_far(static_cast<std::size_t>(i), p.x[i], domain)) moved |= 1;
+  }
+  return moved != 0;
 }
 
 /// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);
@@ -230,7 +248,7 @@ void run_steps(Interpreter& in, long long steps) {
       ~RestoreTimestep() { sim.dt = dt; }
     } restore{sim, sim.dt};
     sim.dt = 0.0;
-    compute_forces(sim);
+    compute_forces_afresh(sim);
   }
   RunClock& clock = sim.clock;
   clock.run_start = wall_seconds();
@@ -251,11 +269,12 @@ void run_steps(Interpreter& in, long long steps) {
   const long long builds_before = sim.neighbors.builds();
   for (long long k = 1; k <= steps; ++k) {
     for (auto& fix : sim.fixes) fix->initial_integrate(sim);
-    wrap_periodic(sim);
+    const long long next = sim.step + 1;
+    const bool due = next - last_build >= neighbor.delay && next % neighbor.every == 0;
+    const bool moved = wrap_zero_and_check(sim, due && neighbor.check);
     ++sim.step;
     sim.time += sim.dt;
-    if (sim.step - last_build >= neighbor.delay && sim.step % neighbor.every == 0 &&
-        (!neighbor.check || sim.neighbors.moved_too_far(sim.particles, sim.domain))) {
+    if (due && (!neighbor.check || moved)) {
       // Lost and non-finite particles are looked for whenever the list is rebuilt (as LAMMPS
       // does); a particle cannot get further than skin/2 beyond a boundary before that.
       if (check_particles(sim)) {
