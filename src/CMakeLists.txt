@@ -4,6 +4,9 @@ list(REMOVE_ITEM TALUS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 
 add_library(talus_lib STATIC ${TALUS_SOURCES})
 target_include_directories(talus_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# No fused multiply-adds anywhere: the SIMD contact lanes must give the scalar law's bits, and
+# results must not depend on which instruction set a file was built for.
+target_compile_options(talus_lib PUBLIC -ffp-contract=off)
 target_compile_definitions(talus_lib PRIVATE TALUS_DEFAULT_POTENTIALS="${PROJECT_SOURCE_DIR}/potentials")
 target_link_libraries(talus_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PkgConfig::FFTW3
                                        ${FFTW3_THREADS_LIBRARY} ${VTK_LIBRARIES})
@@ -14,4 +17,5 @@ set_target_properties(talus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY
 
 # The contact lanes must compute what the scalar contact law computes, bit for bit: no fused
 # multiply-adds in their instruction-set clones.
-set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fopt-info-vec-optimized")
+set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;$<$<CXX_COMPILER_ID:GNU>:-fopt-info-vec-optimized>")

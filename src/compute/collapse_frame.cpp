@@ -61,7 +61,7 @@ void parse_frame_keyword(const std::string& keyword, Arguments& args, CollapseFr
 }
 
 void resolve_frame(CollapseFrame& frame, const FrameKeywords& given, const Simulation& sim,
-                   unsigned group_bit) {
+                   unsigned group_bit, const std::string& group) {
   const Fix* gravity_fix = nullptr;
   for (const auto& fix : sim.fixes)
     if (fix->gravity()) gravity_fix = fix.get();
@@ -78,6 +78,10 @@ void resolve_frame(CollapseFrame& frame, const FrameKeywords& given, const Simul
         if (std::fabs(g[d]) > std::fabs(g[frame.vertical])) frame.vertical = d;
     }
     frame.up = g[frame.vertical] > 0.0 ? -1.0 : 1.0;
+    frame.down = (1.0 / norm(g)) * g;
+  } else {
+    frame.down = Vec3{};
+    frame.down[frame.vertical] = -frame.up;
   }
   if (frame.vertical == frame.direction)
     throw ScriptError("the spreading direction and the vertical axis must differ (both are " +
@@ -94,7 +98,8 @@ void resolve_frame(CollapseFrame& frame, const FrameKeywords& given, const Simul
     volume += 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
     ++count;
   }
-  if (count == 0) throw ScriptError("the group has no particles");
+  if (count == 0)
+    throw ScriptError("group '" + group + "' has no particles (define the compute after creating them)");
   frame.mean_diameter = diameters / static_cast<double>(count);
   frame.particle_density = mass / volume;
   if (!given.gap) frame.gap = frame.mean_diameter;
@@ -150,12 +155,12 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
   double cell = 2.0 * r_max + gap;
   std::array<long long, 3> cells{};
   for (;;) {
-    long long total = 1;
+    double total = 1.0;  // in double: the product of three large counts must not overflow
     for (int d = 0; d < 3; ++d) {
-      cells[d] = std::max(1LL, static_cast<long long>(std::floor(domain.length(d) / cell)));
-      total *= cells[d];
+      cells[d] = static_cast<long long>(std::clamp(std::floor(domain.length(d) / cell), 1.0, 1e6));
+      total *= static_cast<double>(cells[d]);
     }
-    if (total <= 8 * static_cast<long long>(members.size()) + 1000) break;
+    if (total <= 8.0 * static_cast<double>(members.size()) + 1000.0) break;
     cell *= 2.0;
   }
   auto cell_coordinate = [&](const Vec3& x, int d) {

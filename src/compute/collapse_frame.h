@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vec3.h"
 #include "script/arguments.h"
 
 namespace talus {
@@ -22,6 +23,7 @@ struct CollapseFrame {
   int vertical = 1;               ///< axis of height (default: the axis of fix gravity, else y)
   double origin = 0.0;            ///< position of x = 0 along `direction` (the back wall of the column)
   double up = 1.0;                ///< +1 when heights grow along +vertical, -1 when gravity points along it
+  Vec3 down;                      ///< unit vector of gravity (default -up along `vertical`)
   double base = 0.0;              ///< position of y = 0 along `vertical` (default: the box bottom)
   double gap = 0.0;               ///< connection gap of the main cluster (default: the mean diameter)
   double gravity = 0.0;           ///< g, m/s^2 (default: the magnitude of fix gravity)
@@ -40,6 +42,14 @@ struct CollapseFrame {
   [[nodiscard]] double along(double coordinate) const { return sign * (coordinate - origin); }
   /// Height above the base (against gravity).
   [[nodiscard]] double height(double coordinate) const { return up * (coordinate - base); }
+  /// Height above the base plane through `base` on the vertical axis, measured against gravity:
+  /// -g^ . (x - x_base). The same as height() for gravity along an axis; for tilted gravity (an
+  /// inclined flume) the drop along g, which is what E_p = m g h needs.
+  [[nodiscard]] double potential_height(const Vec3& x) const {
+    Vec3 from_base = x;
+    from_base[vertical] -= base;
+    return -dot(down, from_base);
+  }
   /// Throws ScriptError naming `what` unless `initial L H` was given.
   void require_initial(const std::string& what) const;
 };
@@ -60,7 +70,7 @@ void parse_frame_keyword(const std::string& keyword, Arguments& args, CollapseFr
 /// lower box bound against gravity; gap and rho_p from the group) and checks the frame. Throws ScriptError
 /// when g is unknown or the group is empty.
 void resolve_frame(CollapseFrame& frame, const FrameKeywords& given, const Simulation& sim,
-                   unsigned group_bit);
+                   unsigned group_bit, const std::string& group);
 
 /// 1 for the particles of the group's largest connected cluster, 0 for every other particle.
 /// Two particles are connected when their surfaces are closer than `gap` (|x_i - x_j| <

@@ -54,7 +54,7 @@ class ComputeDeposit : public Compute {
         given.gravity = true;
       }
     }
-    resolve_frame(frame_, given, c.sim, group_bit());
+    resolve_frame(frame_, given, c.sim, group_bit(), group());
     bin_ = bin > 0.0 ? bin : frame_.mean_diameter;
     layer_ = layer > 0.0 ? layer : 0.5 * frame_.mean_diameter;
     width_ = c.sim.domain.length(3 - frame_.direction - frame_.vertical);
@@ -123,10 +123,12 @@ class ComputeDeposit : public Compute {
     double top = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (bulk[i]) top = std::max(top, frame_.height(p.x[i][frame_.vertical]) + p.radius[i]);
-    if (bin_count > kMaxCells || top / layer_ > kMaxCells)
+    if (bin_count > kMaxCells || top / layer_ > kMaxCells ||
+        bin_count * std::ceil(top / layer_) > 10.0 * kMaxCells)
       throw ScriptError("compute deposit " + id() + ": the deposit spans " + format_default(bin_count) +
                         " bins and " + format_default(std::ceil(top / layer_)) + " layers, more than " +
-                        format_default(kMaxCells) + ": choose a larger bin or layer");
+                        format_default(kMaxCells) +
+                        " (or 1e7 bin layers in all): choose a larger bin or layer");
     const auto bins = static_cast<std::size_t>(bin_count);
     std::vector<std::vector<double>> volume(bins);
     for (std::size_t i = 0; i < p.size(); ++i) {

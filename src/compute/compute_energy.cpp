@@ -42,7 +42,7 @@ class ComputeEnergy : public Compute {
       else
         parse_frame_keyword(keyword, c.args, frame_, given);
     }
-    resolve_frame(frame_, given, c.sim, group_bit());
+    resolve_frame(frame_, given, c.sim, group_bit(), group());
     reset(c.sim);
   }
   const char* style() const override { return "energy"; }
@@ -192,7 +192,7 @@ class ComputeEnergy : public Compute {
     const int axes[3] = {frame_.direction, frame_.vertical, 3 - frame_.direction - frame_.vertical};
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!(p.mask[i] & group_bit())) continue;
-      const double height = frame_.height(p.x[i][frame_.vertical]);
+      const double height = frame_.potential_height(p.x[i]);
       const double volume = 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
       s.potential += p.mass[i] * frame_.gravity * height;
       s.reduced_potential += (p.mass[i] - frame_.fluid_density * volume) * frame_.gravity * height;

@@ -36,7 +36,7 @@ class ComputeFront : public Compute {
       else
         parse_frame_keyword(keyword, c.args, frame_, given);
     }
-    resolve_frame(frame_, given, c.sim, group_bit());
+    resolve_frame(frame_, given, c.sim, group_bit(), group());
     strip_ = strip > 0.0 ? strip : 2.0 * frame_.mean_diameter;
     stoppage_ = StoppageDetector(tolerance > 0.0 ? tolerance : 0.01 * frame_.mean_diameter, window);
     reset(c.sim);
@@ -89,7 +89,11 @@ class ComputeFront : public Compute {
     out.put(last_time_);
     out.put(last_front_);
     out.put<std::uint8_t>(have_sample_);
-    out.put(stoppage_.state());
+    const StoppageDetector::State& state = stoppage_.state();  // field by field: no padding bytes
+    out.put(state.have_anchor);
+    out.put(state.stopped);
+    out.put(state.anchor_time);
+    out.put(state.anchor_front);
     return out.bytes();
   }
   void restore_state(const std::string& bytes) override {
@@ -99,7 +103,12 @@ class ComputeFront : public Compute {
     last_time_ = in.get<double>();
     last_front_ = in.get<double>();
     have_sample_ = in.get<std::uint8_t>() != 0;
-    stoppage_.set_state(in.get<StoppageDetector::State>());
+    StoppageDetector::State state;
+    state.have_anchor = in.get<std::uint8_t>();
+    state.stopped = in.get<std::uint8_t>();
+    state.anchor_time = in.get<double>();
+    state.anchor_front = in.get<double>();
+    stoppage_.set_state(state);
     in.finish();
   }
 

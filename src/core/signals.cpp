@@ -10,6 +10,7 @@ volatile std::sig_atomic_t received_signal = 0;
 
 extern "C" void record_signal(int signal) {
   received_signal = signal;
+  std::signal(signal, SIG_DFL);  // a second Ctrl-C stops a program that does not get to a check
 }
 
 }  // namespace

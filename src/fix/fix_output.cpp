@@ -57,7 +57,7 @@ class FixAveTime : public Fix {
     every_ = c.args.integer_at_least("ave/time Nevery", 1);
     repeat_ = c.args.integer_at_least("ave/time Nrepeat", 1);
     frequency_ = c.args.integer_at_least("ave/time Nfreq", 1);
-    if (frequency_ % every_ != 0 || repeat_ * every_ > frequency_)
+    if (frequency_ % every_ != 0 || repeat_ > frequency_ / every_)  // (no overflowing product)
       throw ScriptError("fix ave/time needs Nfreq a multiple of Nevery and Nrepeat * Nevery <= Nfreq (got " +
                         std::to_string(every_) + " " + std::to_string(repeat_) + " " +
                         std::to_string(frequency_) + ")");

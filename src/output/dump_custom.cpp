@@ -97,6 +97,10 @@ class DumpCustom : public Dump {
 
  protected:
   void write(const Simulation& sim) override {
+    // Atom-style variables first: one that fails leaves no half-written snapshot behind.
+    std::vector<std::vector<double>> atom_values(fields_.size());
+    for (std::size_t k = 0; k < fields_.size(); ++k)
+      if (!fields_[k].variable.empty()) atom_values[k] = evaluate_atom_variable(in_, fields_[k].variable);
     const bool one_file_per_step = file().find('*') != std::string::npos;
     std::unique_ptr<std::ofstream> single;
     std::ofstream* out = nullptr;
@@ -124,9 +128,6 @@ class DumpCustom : public Dump {
     *out << "ITEM: ATOMS";
     for (const auto& field : fields_) *out << ' ' << field.name;
     *out << '\n';
-    std::vector<std::vector<double>> atom_values(fields_.size());
-    for (std::size_t k = 0; k < fields_.size(); ++k)
-      if (!fields_[k].variable.empty()) atom_values[k] = evaluate_atom_variable(in_, fields_[k].variable);
     std::string line;
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!(p.mask[i] & group_bit())) continue;

@@ -1,9 +1,11 @@
 #include "output/restart.h"
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/serialize.h"
@@ -29,7 +31,7 @@ std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t hash = 146
   return hash;
 }
 
-std::string encode(const Simulation& sim) {
+std::string encode(const Simulation& sim, bool forces_current) {
   StateWriter out;
   const Domain& domain = sim.domain;
   out.put<std::uint8_t>(domain.created);
@@ -42,7 +44,8 @@ std::string encode(const Simulation& sim) {
   out.put(sim.time);
   out.put(sim.dt);
   out.put<std::int64_t>(sim.lost);
-  out.put<std::uint8_t>(sim.forces_current);
+  out.put<std::int64_t>(sim.last_sort_step);
+  out.put<std::uint8_t>(forces_current);
   const auto& slots = sim.groups.slots();
   out.put<std::uint64_t>(slots.size());
   for (const auto& name : slots) out.put_string(name);
@@ -102,6 +105,7 @@ void decode(const std::string& payload, Simulation& sim, const std::string& what
   sim.time = in.get<double>();
   sim.dt = in.get<double>();
   sim.lost = in.get<std::int64_t>();
+  sim.last_sort_step = in.get<std::int64_t>();
   const bool forces_current = in.get<std::uint8_t>() != 0;
   const auto slot_count = in.get<std::uint64_t>();
   if (slot_count < 1 || slot_count > 32) in.corrupt();
@@ -125,8 +129,18 @@ void decode(const std::string& payload, Simulation& sim, const std::string& what
   p.f = in.get_vector<Vec3>(n);
   p.torque = in.get_vector<Vec3>(n);
   p.frozen = in.get_vector<std::uint8_t>(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (p.type[i] < 1 || p.type[i] > domain.ntypes || !(p.radius[i] > 0.0)) in.corrupt();
+  std::unordered_set<ParticleStore::Id> ids;
+  const auto finite = [](const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.type[i] < 1 || p.type[i] > domain.ntypes || !(p.radius[i] > 0.0) || !std::isfinite(p.radius[i]) ||
+        !(p.density[i] > 0.0) || !std::isfinite(p.density[i]) || !finite(p.x[i]) || !finite(p.v[i]) ||
+        !finite(p.omega[i]) || !finite(p.f[i]) || !finite(p.torque[i]) || (p.mask[i] & 1u) == 0 ||
+        p.frozen[i] > 1 || !ids.insert(p.id[i]).second)
+      in.corrupt();
+    p.update_mass(i);  // derived, as everywhere else (the same bits as when the file was written)
+  }
   sim.particles = std::move(p);
   sim.neighbors.restore_contacts(in.get_vector<SavedContact>());
   const auto state_count = in.get<std::uint64_t>();
@@ -164,13 +178,14 @@ std::uint64_t particle_state_hash(const ParticleStore& p) {
     h = fnv1a(reinterpret_cast<const char*>(&p.x[i]), sizeof(Vec3), h);
     h = fnv1a(reinterpret_cast<const char*>(&p.v[i]), sizeof(Vec3), h);
     h = fnv1a(reinterpret_cast<const char*>(&p.omega[i]), sizeof(Vec3), h);
+    h = fnv1a(reinterpret_cast<const char*>(&p.frozen[i]), sizeof(p.frozen[i]), h);
     sum += h;  // a sum: the same for any order of the particles in memory
   }
   return sum;
 }
 
-void write_restart_file(const std::string& path, const Simulation& sim) {
-  const std::string payload = encode(sim);
+void write_restart_file(const std::string& path, const Simulation& sim, bool forces_current) {
+  const std::string payload = encode(sim, forces_current);
   const std::string temporary = path + ".tmp";
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
@@ -221,11 +236,11 @@ void read_restart_file(const std::string& path, Simulation& sim) {
   decode(payload, sim, what);
 }
 
-std::string write_periodic_restart(Simulation& sim) {
+std::string write_periodic_restart(Simulation& sim, bool forces_current) {
   RestartSettings& restart = sim.restart;
   const std::string path = file_for_step(restart.file, sim.step);
   if (!restart.written.empty() && restart.written.back() == path) return path;
-  write_restart_file(path, sim);
+  write_restart_file(path, sim, forces_current);
   restart.written.push_back(path);
   while (restart.written.size() > 2) {
     std::error_code ignored;
@@ -240,7 +255,7 @@ std::string interrupt_message(Simulation& sim, int signal) {
       std::string("interrupted by ") + signal_name(signal) + " at step " + std::to_string(sim.step);
   if (sim.restart.every > 0 && sim.domain.created) {
     try {
-      message += "; final restart file " + write_periodic_restart(sim);
+      message += "; final restart file " + write_periodic_restart(sim, sim.forces_current);
     } catch (const ScriptError& error) {
       message += "; the final restart file could not be written: " + std::string(error.what());
     }
@@ -260,7 +275,7 @@ void register_restart_commands(Interpreter& interpreter) {
         std::string path = file;
         const auto star = path.find('*');
         if (star != std::string::npos) path.replace(star, 1, std::to_string(sim.step));
-        write_restart_file(path, sim);
+        write_restart_file(path, sim, sim.forces_current);
       },
       Interpreter::Effect::KeepsState);
   interpreter.add_command("read_restart", [](Interpreter& in, Arguments& args) {
@@ -279,6 +294,7 @@ void register_restart_commands(Interpreter& interpreter) {
     sim.time = fresh.time;
     sim.dt = fresh.dt;
     sim.lost = fresh.lost;
+    sim.last_sort_step = fresh.last_sort_step;
     sim.groups = fresh.groups;
     sim.particles = std::move(fresh.particles);
     sim.neighbors = std::move(fresh.neighbors);

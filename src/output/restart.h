@@ -17,13 +17,14 @@ class Interpreter;
 struct Simulation;
 class ParticleStore;
 
-/// Writes the state to `path` (through a temporary file and a rename).
-void write_restart_file(const std::string& path, const Simulation& sim);
+/// Writes the state to `path` (through a temporary file and a rename). `forces_current`: the
+/// particles' forces are those of their state (true at the end of a run step).
+void write_restart_file(const std::string& path, const Simulation& sim, bool forces_current);
 /// Reads a restart file into a simulation that has no box yet.
 void read_restart_file(const std::string& path, Simulation& sim);
 /// The periodic restart file of `restart N FILE` for the current step (keeps the last two).
 /// Returns the file written.
-std::string write_periodic_restart(Simulation& sim);
+std::string write_periodic_restart(Simulation& sim, bool forces_current);
 /// The message of a stop by `signal` (SIGINT, SIGTERM) at the current step; writes the final
 /// restart file first when `restart` is active (a failure to write it is added to the message).
 std::string interrupt_message(Simulation& sim, int signal);

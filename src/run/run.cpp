@@ -222,7 +222,9 @@ void setup_run(Interpreter& in) {
     in.output().warning("no fix integrates the particles (fix nve/sphere)");
   for (auto& x : sim.particles.x) sim.domain.wrap(x);
   ++sim.state_version;  // wrapped positions, frozen velocities, removed particles
-  sort_particles(sim);
+  // Sorted on the same schedule as within a run (so a run continued by another, or from a
+  // restart file, keeps the memory order, and with it every sum taken in memory order).
+  if (sim.last_sort_step < 0 || sim.step - sim.last_sort_step >= kSortInterval) sort_particles(sim);
   sim.neighbors.build(sim.particles, sim.domain, sim.neighbor_settings.skin, uses_rolling(sim));
   report_time_steps(in);
 }
@@ -292,7 +294,8 @@ void run_steps(Interpreter& in, long long steps) {
     for (auto& fix : sim.fixes) fix->end_of_step(sim);
     if ((sim.thermo.every > 0 && sim.step % sim.thermo.every == 0) || k == steps) print_thermo_line(in);
     for (auto& dump : sim.dumps) dump->maybe_write(sim);
-    if (sim.restart.every > 0 && sim.step % sim.restart.every == 0) write_periodic_restart(sim);
+    if (sim.restart.every > 0 && sim.step % sim.restart.every == 0)
+      write_periodic_restart(sim, true);  // end of a step: forces current
     progress.update(k);
     if (const int signal = pending_signal()) {
       progress.finish();

@@ -92,6 +92,21 @@ TEST(ComputeEnergy, FreeFallDissipatesNothing) {
   EXPECT_NEAR(value(runner, "c_e[t]"), t, 1e-9);
 }
 
+// Tilted gravity (an inclined flume, 30 degrees): heights count along g, so a free fall still
+// conserves E_p + E_k and dissipates nothing.
+TEST(ComputeEnergy, TiltedGravityFreeFallDissipatesNothing) {
+  ScriptRunner runner;
+  runner.run(kBox +
+             "create_particles 1 single 0.02 0.4 0.005 diameter constant 0.001 density 2650\n"
+             "fix g all gravity 9.81 vector 0.5 -0.8660254037844386 0\nfix nve all nve/sphere\n"
+             "timestep 1e-5\nthermo 0\ncompute e all energy\nrun 5000\n");
+  const double e0 = value(runner, "c_e[e0]");
+  // E_0 = m g (-g^ . x): x = (0.02, 0.4) from a base at y = 0.
+  EXPECT_NEAR(e0, kMass * kG * (-0.5 * 0.02 + 0.8660254037844386 * 0.4), 1e-12 * e0);
+  EXPECT_NEAR(value(runner, "c_e[ed]"), 0.0, 1e-9 * e0);
+  EXPECT_GT(value(runner, "c_e[ekxp]"), 0.0);  // the fall has a component along x
+}
+
 // A particle gliding at constant speed u (no gravity fix; g given for E_0): eps_x = E_kx / E_0
 // = u^2 / (2 g h) at every time; compute_modify reset starts the average again.
 TEST(ComputeEnergy, EffectiveRestitutionOfAConstantSpeed) {
@@ -127,7 +142,7 @@ TEST(ComputeEnergy, ErrorsNameTheProblem) {
   EXPECT_THAT(runner.error_of("compute e all energy gravity 9.81 fluid_density 3000\n"),
               HasSubstr("not below the particle density"));
   EXPECT_THAT(runner.error_of("group none id 5\ncompute e none energy gravity 9.81\n"),
-              HasSubstr("the group has no particles"));
+              HasSubstr("group 'none' has no particles"));
   EXPECT_THAT(runner.error_of("compute e all enrgy\n"), HasSubstr("did you mean 'energy'"));
   runner.run("compute e all energy gravity 9.81\n");
   EXPECT_THAT(runner.error_of("compute e all energy gravity 9.81\n"), HasSubstr("already used"));

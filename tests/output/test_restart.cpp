@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "support/files.h"
@@ -69,6 +72,45 @@ TEST(Restart, ContinuedRunMatchesTheUninterruptedOneToTheLastBit) {
       << "positions, spins, forces or torques differ";
   const auto diag = [](const std::string& out) { return out.substr(out.rfind("DIAG")); };
   EXPECT_EQ(diag(out_a), diag(out_b));
+  fs::remove_all(dir);
+}
+
+// A periodic restart file written in the middle of a run: continuing from it repeats the rest of
+// the run exactly, particle by particle.
+TEST(Restart, MidRunFileContinuesExactly) {
+  const fs::path dir = testing::fresh_dir("restart_midrun");
+  const std::string pattern = (dir / "pile.*.restart").string();
+  ScriptRunner whole;
+  const std::string out_a = whole.run(pile_script() + "restart 1700 " + pattern + "\nrun 3400\n" +
+                                      final_output(dir, "a") + "print \"KE $(ke:%.17g)\"\n");
+  ASSERT_TRUE(fs::exists(dir / "pile.1700.restart"));
+  ScriptRunner continued;
+  const std::string out_b = continued.run("units si\natom_style sphere\nread_restart " +
+                                          (dir / "pile.1700.restart").string() + "\n" + kDefinitions +
+                                          "compute e all energy base 0.001\ncompute f all front base 0.001 "
+                                          "every 10 initial 0.006 0.01\nrun 1700\n" +
+                                          final_output(dir, "b") + "print \"KE $(ke:%.17g)\"\n");
+  // The continued run builds its neighbour list (and so may sort the particles in memory) at other
+  // steps than the uninterrupted one: the states are compared particle by particle, by id.
+  const auto by_id = [](const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    std::sort(lines.begin(), lines.end());
+    return lines;
+  };
+  const std::string dump_a = testing::slurp(dir / "a.dump");
+  EXPECT_GT(dump_a.size(), 20000u);
+  EXPECT_TRUE(by_id(dump_a) == by_id(testing::slurp(dir / "b.dump")))
+      << "positions, spins, forces or torques differ";
+  EXPECT_TRUE(by_id(testing::slurp(dir / "a.data")) == by_id(testing::slurp(dir / "b.data")));
+  // Sums over particles in memory order (kinetic energy, compute energy) agree to rounding.
+  std::smatch ma, mb;
+  const std::regex numbers(R"(DIAG (\S+) (\S+) (\S+) (\S+)\nKE (\S+))");
+  ASSERT_TRUE(std::regex_search(out_a, ma, numbers)) << out_a;
+  ASSERT_TRUE(std::regex_search(out_b, mb, numbers)) << out_b;
+  for (int k = 1; k <= 5; ++k)
+    EXPECT_NEAR(std::stod(ma[k]), std::stod(mb[k]), 1e-12 * std::fabs(std::stod(ma[k])) + 1e-300) << k;
   fs::remove_all(dir);
 }
 
