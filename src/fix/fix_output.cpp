@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 #include "script/interpreter.h"
@@ -122,6 +123,37 @@ class FixAveTime : public Fix {
       stream_->flush();
       if (!*stream_) throw ScriptError("fix ave/time " + id() + ": writing its file failed");
     }
+  }
+
+  /// The averaging in progress, for restart files (the CSV file itself is not reopened).
+  std::string save_state(const Simulation&) const override {
+    StateWriter out;
+    out.put_vector(sums_);
+    out.put_vector(averages_);
+    out.put_vector(totals_);
+    out.put<std::int64_t>(samples_);
+    out.put<std::int64_t>(outputs_);
+    out.put<std::int64_t>(next_output_);
+    out.put<std::int64_t>(last_sample_step_);
+    return out.bytes();
+  }
+  void restore_state(Simulation&, const std::string& bytes) override {
+    StateReader in(bytes, "the state of fix " + id() + " in the restart file");
+    std::vector<double> sums = in.get_vector<double>(), averages = in.get_vector<double>(),
+                        totals = in.get_vector<double>();
+    const auto samples = in.get<std::int64_t>(), outputs = in.get<std::int64_t>();
+    const auto next_output = in.get<std::int64_t>(), last_sample_step = in.get<std::int64_t>();
+    in.finish();
+    // Defined again with other values: the averages start afresh.
+    if (sums.size() != values_.size() || averages.size() != values_.size() || totals.size() != values_.size())
+      return;
+    sums_ = std::move(sums);
+    averages_ = std::move(averages);
+    totals_ = std::move(totals);
+    samples_ = samples;
+    outputs_ = outputs;
+    next_output_ = next_output;
+    last_sample_step_ = last_sample_step;
   }
 
   std::optional<double> scalar(const Simulation&) const override { return value(0); }

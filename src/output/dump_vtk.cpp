@@ -26,6 +26,7 @@
 #include "core/strings.h"
 #include "output/dump.h"
 #include "particles/atom_variables.h"
+#include "script/interpreter.h"
 
 namespace talus {
 namespace {
@@ -57,6 +58,7 @@ class DumpVtk : public Dump {
     if (stem.empty() || stem.back() == '/') stem += "particles";
     collection_ = stem + ".pvd";
     set_fields(c.args);
+    keep_earlier_entries(c.interpreter.simulation().time);
   }
 
   bool modify(const std::string& keyword, Arguments& args) override {
@@ -168,6 +170,27 @@ class DumpVtk : public Dump {
     std::string file;
     long long step;
   };
+
+  /// A collection already on disk (a run continued from a restart file, with the same dump)
+  /// keeps the files it lists that still exist and come before the current time, so that
+  /// ParaView sees the whole series.
+  void keep_earlier_entries(double now) {
+    std::ifstream in(collection_);
+    if (!in) return;
+    const fs::path directory = fs::path(collection_).parent_path();
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto time_at = line.find("timestep=\""), file_at = line.find("file=\"");
+      if (time_at == std::string::npos || file_at == std::string::npos) continue;
+      const auto time_end = line.find('"', time_at + 10), file_end = line.find('"', file_at + 6);
+      if (time_end == std::string::npos || file_end == std::string::npos) continue;
+      const auto time = parse_double(line.substr(time_at + 10, time_end - time_at - 10));
+      const std::string file = line.substr(file_at + 6, file_end - file_at - 6);
+      if (!time || !(*time < now) || file.find_first_of("&<>\"'") != std::string::npos) continue;
+      if (!fs::exists(directory / file)) continue;
+      entries_.push_back({*time, file, -1});
+    }
+  }
 
   void set_fields(Arguments& args) {
     std::vector<std::string> chosen;

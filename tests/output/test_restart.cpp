@@ -114,6 +114,50 @@ TEST(Restart, MidRunFileContinuesExactly) {
   fs::remove_all(dir);
 }
 
+// fix ave/time continues its windows from the restart file, and a dump vtk defined again keeps
+// the earlier files in its ParaView collection.
+TEST(Restart, AveragesAndCollectionContinue) {
+  const fs::path dir = testing::fresh_dir("restart_series");
+  const std::string restart = (dir / "pile.restart").string();
+  const std::string outputs = "variable k equal ke\nfix a all ave/time 10 10 100 v_k file " +
+                              (dir / "FILE").string() + "\ndump v all vtk 500 " +
+                              (dir / "vtk_*.vtp").string() + "\n";
+  auto with_file = [&](std::string text, const std::string& name) {
+    text.replace(text.find("FILE"), 4, name);
+    return text;
+  };
+  ScriptRunner whole;
+  whole.run(pile_script() + with_file(outputs, "a.csv") + "run 1050\nwrite_restart " + restart +
+            "\nrun 950\n");
+  ScriptRunner continued;
+  continued.run(
+      "units si\natom_style sphere\nread_restart " + restart + "\n" + kDefinitions +
+      "compute e all energy base 0.001\ncompute f all front base 0.001 every 10 initial 0.006 0.01\n" +
+      with_file(outputs, "b.csv") + "run 950\n");
+  std::vector<std::string> a, b;
+  {
+    std::istringstream in(testing::slurp(dir / "a.csv"));
+    for (std::string line; std::getline(in, line);) a.push_back(line);
+  }
+  {
+    std::istringstream in(testing::slurp(dir / "b.csv"));
+    for (std::string line; std::getline(in, line);) b.push_back(line);
+  }
+  ASSERT_EQ(a.size(), 21u);  // header, steps 100 to 2000 (the first whole window ends at 100)
+  ASSERT_EQ(b.size(), 11u);  // header, steps 1100 to 2000
+  for (std::size_t k = 1; k < b.size(); ++k) {
+    const auto cells_a = a[k + 10].substr(0, a[k + 10].find(',')), cells_b = b[k].substr(0, b[k].find(','));
+    EXPECT_EQ(cells_a, cells_b);
+    EXPECT_NEAR(std::stod(a[k + 10].substr(a[k + 10].rfind(',') + 1)),
+                std::stod(b[k].substr(b[k].rfind(',') + 1)),
+                1e-12 * std::fabs(std::stod(b[k].substr(b[k].rfind(',') + 1))));
+  }
+  const std::string pvd = testing::slurp(dir / "vtk.pvd");
+  for (int step : {0, 500, 1000, 1500, 2000})
+    EXPECT_NE(pvd.find("vtk_" + std::to_string(step) + ".vtp"), std::string::npos) << step << "\n" << pvd;
+  fs::remove_all(dir);
+}
+
 // A restart written between two runs, with commands in between that change nothing, and one
 // read into a script that changes the particles afterwards: the forces are recomputed then.
 TEST(Restart, ChangedParticlesAfterReadRecomputeForces) {
