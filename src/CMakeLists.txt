@@ -16,6 +16,6 @@ target_link_libraries(talus PRIVATE talus_lib)
 set_target_properties(talus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # The contact lanes must compute what the scalar contact law computes, bit for bit: no fused
-# multiply-adds in their instruction-set clones.
-set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS
-                            "-ffp-contract=off;$<$<CXX_COMPILER_ID:GNU>:-fopt-info-vec-optimized>")
+# multiply-adds in their instruction-set clones (GCC's -fopt-info-vec-optimized on this file
+# shows that each clone's lane loop is vectorised).
+set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
