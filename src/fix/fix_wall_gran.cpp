@@ -78,6 +78,7 @@ class FixWallGran : public Fix {
     out.put_vector(owner_);
     out.put_vector(shear_);
     out.put_vector(roll_);
+    out.put(total_normal_force());  // f_ID of the saved step, until the next force evaluation
     return out.bytes();
   }
   void restore_state(Simulation&, const std::string& bytes) override {
@@ -85,6 +86,7 @@ class FixWallGran : public Fix {
     owner_ = in.get_vector<ParticleStore::Id>();
     shear_ = in.get_vector<Vec3>(owner_.size());
     roll_ = in.get_vector<Vec3>();
+    restored_normal_force_ = in.get<double>();
     in.finish();
     if (!roll_.empty() && roll_.size() != owner_.size()) in.corrupt();
   }
@@ -108,6 +110,7 @@ class FixWallGran : public Fix {
   }
 
   void post_force(Simulation& sim) override {
+    restored_normal_force_.reset();
     switch (settings_.normal) {
       case NormalModel::Hertz: dispatch<NormalModel::Hertz>(sim); break;
       case NormalModel::Hooke: dispatch<NormalModel::Hooke>(sim); break;
@@ -116,12 +119,17 @@ class FixWallGran : public Fix {
 
   /// f_ID: total normal force the wall exerts on the particles (N), summed in a fixed order.
   std::optional<double> scalar(const Simulation&) const override {
+    if (restored_normal_force_) return restored_normal_force_;
+    return total_normal_force();
+  }
+
+ private:
+  [[nodiscard]] double total_normal_force() const {
     double total = 0.0;
     for (double f : normal_force_) total += f;
     return total;
   }
 
- private:
   template <NormalModel Normal>
   void dispatch(Simulation& sim) {
     switch (settings_.rolling) {
@@ -204,6 +212,7 @@ class FixWallGran : public Fix {
   long long candidates_build_ = -1;
   std::size_t candidates_size_ = 0;
   std::vector<double> normal_force_;
+  std::optional<double> restored_normal_force_;  ///< from a restart file, before the first step
 };
 
 }  // namespace

@@ -172,6 +172,20 @@ TEST(Restart, ChangedParticlesAfterReadRecomputeForces) {
   fs::remove_all(dir);
 }
 
+// A wall reports the force of the saved step until the continued run computes its own.
+TEST(Restart, WallForceIsThatOfTheSavedStep) {
+  const fs::path dir = testing::fresh_dir("restart_wall");
+  const std::string restart = (dir / "pile.restart").string();
+  ScriptRunner first;
+  first.run(pile_script() + "run 500\nwrite_restart " + restart + "\n");
+  const double saved = first.interpreter().evaluator().evaluate("f_back");
+  EXPECT_GT(saved, 0.0);
+  ScriptRunner second;
+  second.run("units si\natom_style sphere\nread_restart " + restart + "\n" + kDefinitions);
+  EXPECT_EQ(second.interpreter().evaluator().evaluate("f_back"), saved);
+  fs::remove_all(dir);
+}
+
 TEST(Restart, BadFilesGiveClearErrors) {
   const fs::path dir = testing::fresh_dir("restart_bad");
   const std::string good = (dir / "good.restart").string();
