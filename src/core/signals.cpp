@@ -8,9 +8,10 @@ namespace {
 // The one process-wide value the C signal interface allows a handler to set.
 volatile std::sig_atomic_t received_signal = 0;
 
+// The handler stays installed: tools such as timeout(1) deliver a signal to the process and then
+// to its process group, and a second delivery must not kill the run before its final restart.
 extern "C" void record_signal(int signal) {
   received_signal = signal;
-  std::signal(signal, SIG_DFL);  // a second Ctrl-C stops a program that does not get to a check
 }
 
 }  // namespace
