@@ -54,20 +54,16 @@ void register_compute_commands(Interpreter& interpreter) {
         const std::string id = args.word("compute ID");
         const std::string group = args.word("group ID");
         const std::string style = args.word("compute style");
+        if (sim.find_compute(id) != nullptr)
+          throw ScriptError("compute ID '" + id + "' is already used (uncompute it first)");
         const unsigned bit = sim.groups.bit(group);
         std::vector<std::string> rest = args.rest();
         Arguments style_args("compute " + style, rest);
         ComputeContext context{id, group, bit, style_args, sim, in};
         std::unique_ptr<Compute> compute = registry.create(style, context);
         style_args.finish();
-        if (sim.find_compute(id) != nullptr)
-          throw ScriptError("compute ID '" + id + "' is already used (uncompute it first)");
         // After read_restart, a compute of a saved ID and style takes its saved state back.
-        const auto saved = sim.pending_states.find("compute " + id);
-        if (saved != sim.pending_states.end() && saved->second.first == style) {
-          compute->restore_state(saved->second.second);
-          sim.pending_states.erase(saved);
-        }
+        if (const auto saved = sim.take_pending_state("compute " + id, style)) compute->restore_state(*saved);
         sim.computes.push_back(std::move(compute));
       },
       Interpreter::Effect::KeepsState);

@@ -114,7 +114,7 @@ class ComputeDeposit : public Compute {
   };
 
   const Profile& current(const Simulation& sim) {
-    if (cached_version_ == sim.state_version && cached_count_ == sim.particles.size()) return cache_;
+    if (cached_version_ == sim.state_version) return cache_;  // every change of the particles advances it
     const std::vector<std::uint8_t> bulk = main_cluster(sim, group_bit(), frame_.gap);
     const ParticleStore& p = sim.particles;
     Profile d;
@@ -162,7 +162,6 @@ class ComputeDeposit : public Compute {
     d.middle_height = height_at(d.heights, 0.5 * d.length);
     cache_ = std::move(d);
     cached_version_ = sim.state_version;
-    cached_count_ = p.size();
     return cache_;
   }
 
@@ -194,7 +193,6 @@ class ComputeDeposit : public Compute {
   std::string file_;
   Profile cache_;
   long long cached_version_ = -1;
-  std::size_t cached_count_ = 0;
 };
 
 }  // namespace

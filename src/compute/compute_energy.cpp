@@ -186,7 +186,7 @@ class ComputeEnergy : public Compute {
  private:
   /// The sums at the current state, recomputed when the particles changed.
   const EnergySums& current(const Simulation& sim) {
-    if (cached_version_ == sim.state_version && cached_count_ == sim.particles.size()) return cache_;
+    if (cached_version_ == sim.state_version) return cache_;  // every change of the particles advances it
     const ParticleStore& p = sim.particles;
     EnergySums s;
     const int axes[3] = {frame_.direction, frame_.vertical, 3 - frame_.direction - frame_.vertical};
@@ -201,7 +201,6 @@ class ComputeEnergy : public Compute {
     }
     cache_ = s;
     cached_version_ = sim.state_version;
-    cached_count_ = p.size();
     return cache_;
   }
 
@@ -241,7 +240,6 @@ class ComputeEnergy : public Compute {
   double last_time_ = 0.0;
   EnergySums cache_;
   long long cached_version_ = -1;
-  std::size_t cached_count_ = 0;
 };
 
 }  // namespace

@@ -139,7 +139,7 @@ class ComputeFront : public Compute {
   };
 
   const Measure& current(const Simulation& sim) {
-    if (cached_version_ == sim.state_version && cached_count_ == sim.particles.size()) return cache_;
+    if (cached_version_ == sim.state_version) return cache_;  // every change of the particles advances it
     const std::vector<std::uint8_t> bulk = main_cluster(sim, group_bit(), frame_.gap);
     const ParticleStore& p = sim.particles;
     Measure m;
@@ -152,7 +152,6 @@ class ComputeFront : public Compute {
     }
     cache_ = m;
     cached_version_ = sim.state_version;
-    cached_count_ = p.size();
     return cache_;
   }
 
@@ -175,7 +174,6 @@ class ComputeFront : public Compute {
   bool have_sample_ = false;
   Measure cache_;
   long long cached_version_ = -1;
-  std::size_t cached_count_ = 0;
 };
 
 }  // namespace

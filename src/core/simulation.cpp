@@ -7,6 +7,14 @@ namespace talus {
 Simulation::Simulation() = default;
 Simulation::~Simulation() = default;
 
+std::optional<std::string> Simulation::take_pending_state(const std::string& key, const std::string& style) {
+  const auto saved = pending_states.find(key);
+  if (saved == pending_states.end() || saved->second.first != style) return std::nullopt;
+  std::string bytes = std::move(saved->second.second);
+  pending_states.erase(saved);
+  return bytes;
+}
+
 Compute* Simulation::find_compute(const std::string& id) const {
   for (const auto& compute : computes)
     if (compute->id() == id) return compute.get();

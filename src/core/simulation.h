@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,9 @@ struct Simulation {
 
   /// The fix with this id, or nullptr.
   [[nodiscard]] Fix* find_fix(const std::string& id) const;
+  /// The state a restart file saved for "fix ID" / "compute ID" (`key`) when it was of `style`;
+  /// taken out of pending_states. nullopt when there is none (or it was of another style).
+  std::optional<std::string> take_pending_state(const std::string& key, const std::string& style);
   /// The compute with this id, or nullptr.
   [[nodiscard]] Compute* find_compute(const std::string& id) const;
   /// Throws ScriptError unless the box exists (`what` names the command that needs it).

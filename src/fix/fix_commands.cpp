@@ -21,11 +21,7 @@ void register_fix_commands(Interpreter& interpreter) {
     std::unique_ptr<Fix> fix = registry.create(style, context);
     style_args.finish();
     // After read_restart, a fix of a saved ID and style takes its saved state back.
-    const auto saved = sim.pending_states.find("fix " + id);
-    if (saved != sim.pending_states.end() && saved->second.first == style) {
-      fix->restore_state(sim, saved->second.second);
-      sim.pending_states.erase(saved);
-    }
+    if (const auto saved = sim.take_pending_state("fix " + id, style)) fix->restore_state(sim, *saved);
     // Redefining an existing ID replaces that fix in place, as in LAMMPS.
     for (auto& existing : sim.fixes) {
       if (existing->id() == id) {
