@@ -18,6 +18,8 @@ cd "$work"
 sed "s/^run 100000/run $steps/" in.bench_collapse > in.bench
 # The same case with a final dump, for the bitwise thread comparison.
 sed "s/^run 100000/dump final all custom $steps final_*.dump id x y z vx vy vz\nrun $steps/" in.bench_collapse > in.bench_dump
+# The same collapse under water: fluid cells of 2 mm, a free-slip lid, coupling every 10 steps.
+sed "s/^run 100000/fluid_grid uniform cell 0.002\nfluid_boundary yhi slip\nfix cfd all fluid\/couple every 10\nrun $steps/" in.bench_collapse > in.bench_wet
 # 4x case: the column and base replicated four times along the periodic z direction.
 awk -v copies=4 '
   /zlo zhi/ { printf "%s %.10g zlo zhi\n", $1, $2 * copies; next }
@@ -42,11 +44,12 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2
+declare -a lig t1 t2 w1
 for rep in 1 2; do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
   t2+=("$(run_talus 2 in.bench t2_$rep)")
+  w1+=("$(run_talus 1 in.bench_wet w1_$rep)")
 done
 x4=$(run_talus 1 in.bench_x4 x4)
 OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
@@ -54,7 +57,7 @@ OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$s
 
 best() { printf '%s\n' "$@" | awk '{print $1}' | sort -g | head -1; }
 n=4117
-t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}")
+t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}"); w1_best=$(best "${w1[@]}")
 rate() { awk -v n="$1" -v s="$steps" -v t="$2" 'BEGIN { printf "%.4g", n * s / t }'; }
 echo "steps: $steps, particles: $n (4x case: $((4 * n)))"
 echo "best of 2 loop times (s):"
@@ -64,6 +67,7 @@ if [ $have_liggghts = 1 ]; then
 fi
 echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/s)"
 echo "  Talus, 2 threads     : $t2_best   ($(rate $n "$t2_best") particle-steps/s)"
+echo "  Talus, 1 thread, wet : $w1_best   ($(rate $n "$w1_best") particle-steps/s)"
 x4_time=${x4% *}
 echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
 echo "ratios:"
@@ -71,6 +75,7 @@ if [ $have_liggghts = 1 ]; then
   echo "  Talus 1 thread / LIGGGHTS : $(awk -v a="$lig_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
   echo "  Talus 2 threads / LIGGGHTS: $(awk -v a="$lig_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 fi
+echo "  under water / dry, 1 thread: $(awk -v a="$w1_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
 rss1=${t1[0]#* }; rss4=${x4#* }

@@ -11,6 +11,7 @@
 #include "core/signals.h"
 #include "core/strings.h"
 #include "fix/fix_commands.h"
+#include "fluid/fluid_grid.h"
 #include "output/dump.h"
 #include "output/restart.h"
 #include "output/thermo.h"
@@ -35,6 +36,7 @@ void register_builtin_commands(Interpreter& interpreter) {
   register_thermo_commands(interpreter);
   register_dump_commands(interpreter);
   register_restart_commands(interpreter);
+  register_fluid_commands(interpreter);
   register_run_commands(interpreter);
 }
 

@@ -58,7 +58,10 @@ class ComputeEnergy : public Compute {
   double value(Simulation& sim, std::size_t k) override {
     const EnergySums& s = current(sim);
     const double kinetic = s.kinetic[0] + s.kinetic[1] + s.kinetic[2];
-    const double fluid_kinetic = 0.0, fluid_x = 0.0, fluid_y = 0.0;  // no fluid phase yet
+    // Eq. 6b over the fluid cells, split along the spreading and vertical axes (8a, 8b).
+    const Vec3 fluid = sim.fluid ? sim.fluid->kinetic_energy() : Vec3{};
+    const double fluid_kinetic = fluid.x + fluid.y + fluid.z;
+    const double fluid_x = fluid[frame_.direction], fluid_y = fluid[frame_.vertical];
     const std::string& name = names()[k];
     double v = 0.0;
     bool energy = true;
@@ -165,13 +168,21 @@ class ComputeEnergy : public Compute {
       return;
     }
     const double e0 = e0_;
+    const Vec3 fluid = sim.fluid ? sim.fluid->kinetic_energy() : Vec3{};
+    const double fluid_kinetic = fluid.x + fluid.y + fluid.z;
     std::snprintf(
         line, sizeof line,
         "energy (compute %s, group %s): E_0 = %.6g J, dE_p/E_0 = %.4f, E_k^p/E_0 = %.3g, E_d/E_0 = %.4f",
         id().c_str(), group().c_str(), e0_, (e0_ - s.potential) / e0,
         (s.kinetic[0] + s.kinetic[1] + s.kinetic[2]) / e0,
-        (e0_ - s.potential - s.kinetic[0] - s.kinetic[1] - s.kinetic[2]) / e0);
+        (e0_ - s.potential - s.kinetic[0] - s.kinetic[1] - s.kinetic[2] - fluid_kinetic) / e0);
     summary.emplace_back(line);
+    if (sim.fluid) {
+      std::snprintf(line, sizeof line,
+                    "  fluid kinetic energy E_k^f/E_0 = %.3g (Eq. 6b), reduced dE'_p/E_0 = %.4f",
+                    fluid_kinetic / e0, (reduced_e0_ - s.reduced_potential) / e0);
+      summary.emplace_back(line);
+    }
     std::snprintf(line, sizeof line,
                   "  peak E_kx^p/E_0 = %.4g at t = %.4g s, peak E_ky^p/E_0 = %.4g at t = %.4g s (ratio %.3f)",
                   peak_[0] / e0, peak_time_[0], peak_[1] / e0, peak_time_[1],

@@ -15,6 +15,7 @@
 #include "contact/pair_granular.h"
 #include "core/domain.h"
 #include "fix/fix.h"
+#include "fluid/fluid_grid.h"
 #include "neighbor/neighbor_list.h"
 #include "output/dump.h"
 #include "particles/groups.h"
@@ -64,6 +65,7 @@ struct Simulation {
   NeighborSettings neighbor_settings;
   NeighborList neighbors;
   std::vector<std::unique_ptr<Fix>> fixes;
+  std::unique_ptr<FluidGrid> fluid;  ///< `fluid_grid`: the fluid phase, coupled by fix fluid/couple
   std::vector<std::unique_ptr<Compute>> computes;
   ThermoSettings thermo;
   RunClock clock;

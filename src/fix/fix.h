@@ -54,6 +54,8 @@ class Fix {
   /// after read_restart gets it back through restore_state.
   [[nodiscard]] virtual std::string save_state(const Simulation&) const { return {}; }
   virtual void restore_state(Simulation&, const std::string& /*bytes*/) {}
+  /// A line for the log after each run (empty: none); statistics restart after it.
+  virtual std::string run_report(const Simulation&) { return {}; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
 

@@ -9,6 +9,7 @@
 #include "fix/fix.h"
 #include "fix/fix_output.h"
 #include "fix/fix_wall_gran.h"
+#include "fluid/fix_fluid_couple.h"
 
 namespace talus {
 namespace {
@@ -239,6 +240,7 @@ FixRegistry make_fix_registry() {
   registry.add("wall/gran", make_wall_gran);
   registry.add("ave/time", make_fix_ave_time);
   registry.add("print", make_fix_print);
+  registry.add("fluid/couple", make_fix_fluid_couple);
   return registry;
 }
 

@@ -41,9 +41,9 @@ void register_dump_commands(Interpreter& interpreter) {
           if (keyword == "every")
             dump->set_every(args.integer_at_least("every", 1));
           else if (!dump->modify(keyword, args))
-            throw ScriptError(
-                "dump_modify keyword '" + keyword + "' is not known for dump " + id +
-                " (known: every, and for custom precision, for vtk precision, frozen, compression, fields)");
+            throw ScriptError("dump_modify keyword '" + keyword + "' is not known for dump " + id +
+                              " (known: every, and for custom precision, for vtk precision, frozen, "
+                              "compression, fields, fluid)");
         }
       },
       kKeeps);

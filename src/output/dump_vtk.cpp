@@ -4,16 +4,22 @@
 /// time and step as field data (TimeValue, STEP), and a ParaView collection NAME.pvd listing
 /// every file with its time. Each .vtp and the .pvd are written to a temporary name and renamed,
 /// so a file on disk is always complete, and the .pvd can be opened while the run goes on.
+/// When a fluid_grid exists, each dump also writes the fluid as VTK XML ImageData
+/// NAME_fluid_STEP.vti (cell data: velocity, pressure, void_fraction, particle_velocity,
+/// exchange) listed in NAME_fluid.pvd (`dump_modify ID fluid no` turns this off).
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
+#include <vtkImageData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkTypeInt64Array.h>
+#include <vtkXMLImageDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cstdio>
@@ -57,8 +63,11 @@ class DumpVtk : public Dump {
     while (!stem.empty() && (stem.back() == '_' || stem.back() == '.' || stem.back() == '-')) stem.pop_back();
     if (stem.empty() || stem.back() == '/') stem += "particles";
     collection_ = stem + ".pvd";
+    fluid_stem_ = stem + "_fluid";
+    fluid_collection_ = fluid_stem_ + ".pvd";
     set_fields(c.args);
-    keep_earlier_entries(c.interpreter.simulation().time);
+    keep_earlier_entries(collection_, entries_, c.interpreter.simulation().time);
+    keep_earlier_entries(fluid_collection_, fluid_entries_, c.interpreter.simulation().time);
   }
 
   bool modify(const std::string& keyword, Arguments& args) override {
@@ -66,6 +75,8 @@ class DumpVtk : public Dump {
       single_ = args.keyword("vtk precision", {"single", "double"}) == "single";
     } else if (keyword == "frozen") {
       include_frozen_ = args.yes_no("frozen");
+    } else if (keyword == "fluid") {
+      write_fluid_ = args.yes_no("fluid");
     } else if (keyword == "compression") {
       compress_ = args.yes_no("compression");
     } else if (keyword == "fields") {
@@ -135,10 +146,68 @@ class DumpVtk : public Dump {
     data->GetFieldData()->AddArray(step);
 
     const std::string target = file_for_step(sim.step);
-    const std::string temporary = target + ".tmp";
     vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetFileName(temporary.c_str());
     writer->SetInputData(data);
+    write_atomically(writer, target);
+    entries_.push_back({sim.time, fs::path(target).filename().string(), sim.step});
+    write_collection(collection_, entries_, target);
+    if (sim.fluid && write_fluid_) write_fluid(sim);
+  }
+
+ private:
+  struct Entry {
+    double time;
+    std::string file;
+    long long step;
+  };
+
+  /// The fluid grid as ImageData with cell data, and its collection.
+  void write_fluid(const Simulation& sim) {
+    const FluidSnapshot s = sim.fluid->snapshot();
+    vtkNew<vtkImageData> image;
+    image->SetDimensions(s.cells[0] + 1, s.cells[1] + 1, s.cells[2] + 1);
+    image->SetOrigin(s.origin.x, s.origin.y, s.origin.z);
+    image->SetSpacing(s.cell, s.cell, s.cell);
+    const auto count = static_cast<vtkIdType>(s.pressure.size());
+    auto add_vector = [&](const char* name, const std::vector<Vec3>& values) {
+      vtkSmartPointer<vtkDataArray> array = new_real_array(name);
+      array->SetNumberOfComponents(3);
+      array->SetNumberOfTuples(count);
+      for (vtkIdType k = 0; k < count; ++k) {
+        const Vec3& v = values[static_cast<std::size_t>(k)];
+        array->SetComponent(k, 0, v.x);
+        array->SetComponent(k, 1, v.y);
+        array->SetComponent(k, 2, v.z);
+      }
+      image->GetCellData()->AddArray(array);
+    };
+    auto add_scalar = [&](const char* name, const std::vector<double>& values) {
+      vtkSmartPointer<vtkDataArray> array = new_real_array(name);
+      array->SetNumberOfTuples(count);
+      for (vtkIdType k = 0; k < count; ++k) array->SetComponent(k, 0, values[static_cast<std::size_t>(k)]);
+      image->GetCellData()->AddArray(array);
+    };
+    add_vector("velocity", s.velocity);
+    add_scalar("pressure", s.pressure);
+    add_scalar("void_fraction", s.void_fraction);
+    add_vector("particle_velocity", s.particle_velocity);
+    add_scalar("exchange", s.exchange);
+    vtkNew<vtkDoubleArray> time;
+    time->SetName("TimeValue");
+    time->InsertNextValue(sim.time);
+    image->GetFieldData()->AddArray(time);
+    const std::string target = fluid_stem_ + "_" + std::to_string(sim.step) + ".vti";
+    vtkNew<vtkXMLImageDataWriter> writer;
+    writer->SetInputData(image);
+    write_atomically(writer, target);
+    fluid_entries_.push_back({sim.time, fs::path(target).filename().string(), sim.step});
+    write_collection(fluid_collection_, fluid_entries_, target);
+  }
+
+  /// Writes `target` through a temporary name (appended binary, zlib unless compression no).
+  void write_atomically(vtkXMLWriter* writer, const std::string& target) const {
+    const std::string temporary = target + ".tmp";
+    writer->SetFileName(temporary.c_str());
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();
     if (compress_)
@@ -160,24 +229,15 @@ class DumpVtk : public Dump {
       throw ScriptError("dump vtk: cannot write '" + target + "' (does its directory exist?)");
     }
     rename_or_throw(temporary, target);
-    entries_.push_back({sim.time, fs::path(target).filename().string(), sim.step});
-    write_collection(target);
   }
-
- private:
-  struct Entry {
-    double time;
-    std::string file;
-    long long step;
-  };
 
   /// A collection already on disk (a run continued from a restart file, with the same dump)
   /// keeps the files it lists that still exist and come before the current time, so that
   /// ParaView sees the whole series.
-  void keep_earlier_entries(double now) {
-    std::ifstream in(collection_);
+  static void keep_earlier_entries(const std::string& collection, std::vector<Entry>& entries, double now) {
+    std::ifstream in(collection);
     if (!in) return;
-    const fs::path directory = fs::path(collection_).parent_path();
+    const fs::path directory = fs::path(collection).parent_path();
     std::string line;
     while (std::getline(in, line)) {
       const auto time_at = line.find("timestep=\""), file_at = line.find("file=\"");
@@ -188,7 +248,7 @@ class DumpVtk : public Dump {
       const std::string file = line.substr(file_at + 6, file_end - file_at - 6);
       if (!time || !(*time < now) || file.find_first_of("&<>\"'") != std::string::npos) continue;
       if (!fs::exists(directory / file)) continue;
-      entries_.push_back({*time, file, -1});
+      entries.push_back({*time, file, -1});
     }
   }
 
@@ -280,19 +340,20 @@ class DumpVtk : public Dump {
   }
 
   /// The ParaView collection: every file written so far with its simulated time.
-  void write_collection(const std::string& last_file) const {
-    const std::string temporary = collection_ + ".tmp";
+  static void write_collection(const std::string& collection, const std::vector<Entry>& entries,
+                               const std::string& last_file) {
+    const std::string temporary = collection + ".tmp";
     {
       std::ofstream out(temporary);
-      if (!out) throw ScriptError("dump vtk: cannot write '" + collection_ + "'");
+      if (!out) throw ScriptError("dump vtk: cannot write '" + collection + "'");
       // The .vtp files are named relative to the .pvd, which ParaView expects in the same directory.
       const fs::path relative =
-          fs::path(last_file).parent_path().lexically_relative(fs::path(collection_).parent_path());
+          fs::path(last_file).parent_path().lexically_relative(fs::path(collection).parent_path());
       out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
              "byte_order=\"LittleEndian\">\n"
              "  <Collection>\n";
       char time[64];
-      for (const auto& entry : entries_) {
+      for (const auto& entry : entries) {
         std::snprintf(time, sizeof time, "%.17g", entry.time);
         const fs::path name =
             relative.empty() || relative == "." ? fs::path(entry.file) : relative / entry.file;
@@ -301,16 +362,16 @@ class DumpVtk : public Dump {
       }
       out << "  </Collection>\n</VTKFile>\n";
       out.flush();
-      if (!out) throw ScriptError("dump vtk: writing '" + collection_ + "' failed");
+      if (!out) throw ScriptError("dump vtk: writing '" + collection + "' failed");
     }
-    rename_or_throw(temporary, collection_);
+    rename_or_throw(temporary, collection);
   }
 
   Interpreter& in_;
   std::vector<std::string> fields_;
-  std::string collection_;
-  std::vector<Entry> entries_;
-  bool single_ = false, include_frozen_ = true, compress_ = true;
+  std::string collection_, fluid_stem_, fluid_collection_;
+  std::vector<Entry> entries_, fluid_entries_;
+  bool single_ = false, include_frozen_ = true, compress_ = true, write_fluid_ = true;
 };
 
 }  // namespace

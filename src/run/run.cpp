@@ -232,8 +232,12 @@ void setup_run(Interpreter& in) {
 }  // namespace
 
 void run_steps(Interpreter& in, long long steps) {
-  if (in.safe_mode() && steps * static_cast<long long>(in.simulation().particles.size() + 1) > 2'000'000)
-    throw ScriptError("runs longer than 2e6 particle-steps are not allowed in safe mode");
+  const std::size_t fluid_cells = in.simulation().fluid ? in.simulation().fluid->cell_count() : 0;
+  if (in.safe_mode() &&
+      steps * static_cast<long long>(in.simulation().particles.size() + fluid_cells + 1) > 2'000'000)
+    throw ScriptError(
+        "runs longer than 2e6 particle-steps (fluid cells counted as particles) are not allowed in safe "
+        "mode");
   setup_run(in);
   Simulation& sim = in.simulation();
   // After read_restart: the saved step's forces, while the particles are those that were read.
@@ -317,6 +321,8 @@ void run_steps(Interpreter& in, long long steps) {
           : 0.0,
       sim.neighbors.builds() - builds_before, sim.neighbors.pair_count(), sim.neighbors.touching_count());
   in.output().print(line);
+  for (auto& fix : sim.fixes)
+    if (const std::string report = fix->run_report(sim); !report.empty()) in.output().print(report);
   if (sim.lost > 0) in.output().print("Lost particles so far: " + std::to_string(sim.lost) + "\n");
   print_summary(in);
 }

@@ -3,11 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
+#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
+#include <vtkXMLImageDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include <filesystem>
@@ -15,6 +18,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/simulation.h"
 #include "support/dem_fixture.h"
 #include "support/files.h"
 
@@ -160,6 +164,47 @@ TEST(DumpVtk, AtomStyleVariablesAreFields) {
   EXPECT_THAT(runner.error_of("variable s string abc\ndump e all vtk 10 e_*.vtp v_s\n"),
               HasSubstr("needs an atom-style variable"));
   fs::remove_all(dir);
+}
+
+// With a fluid_grid, each dump also writes the fluid cells as ImageData with its collection;
+// read back, the grid and the pressure and velocity match the solver's fields to the bit.
+TEST(DumpVtk, FluidFieldsAreWrittenAsImageData) {
+  const fs::path dir = testing::fresh_dir("dump_vtk_fluid");
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary p f f\nregion box block 0 0.004 0 0.006 0 0.008\ncreate_box 1 box\n"
+      "create_particles 1 single 0.002 0.003 0.006 diameter constant 0.001 density 2650\n"
+      "fix g all gravity 9.81 vector 0 0 -1\nfix move all nve/sphere\ntimestep 1e-5\nthermo 0\n"
+      "fluid_grid uniform cell 0.002\nfix cfd all fluid/couple\n"
+      "dump d all vtk 100 " +
+      (dir / "tank_*.vtp").string() + "\nrun 300\n");
+  const std::string collection = testing::slurp(dir / "tank_fluid.pvd");
+  for (int step : {0, 100, 200, 300})
+    EXPECT_THAT(collection, HasSubstr("tank_fluid_" + std::to_string(step) + ".vti"));
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName((dir / "tank_fluid_300.vti").string().c_str());
+  reader->Update();
+  vtkImageData* image = reader->GetOutput();
+  int dims[3];
+  image->GetDimensions(dims);
+  EXPECT_EQ(dims[0], 3);
+  EXPECT_EQ(dims[1], 4);
+  EXPECT_EQ(dims[2], 5);
+  const FluidSnapshot s = runner.interpreter().simulation().fluid->snapshot();
+  vtkDataArray* pressure = image->GetCellData()->GetArray("pressure");
+  vtkDataArray* velocity = image->GetCellData()->GetArray("velocity");
+  ASSERT_NE(pressure, nullptr);
+  ASSERT_NE(velocity, nullptr);
+  for (const char* name : {"void_fraction", "particle_velocity", "exchange"})
+    EXPECT_NE(image->GetCellData()->GetArray(name), nullptr) << name;
+  ASSERT_EQ(pressure->GetNumberOfTuples(), 24);
+  double fastest = 0.0;
+  for (vtkIdType k = 0; k < 24; ++k) {
+    EXPECT_EQ(pressure->GetComponent(k, 0), s.pressure[static_cast<std::size_t>(k)]);
+    EXPECT_EQ(velocity->GetComponent(k, 2), s.velocity[static_cast<std::size_t>(k)].z);
+    fastest = std::max(fastest, std::abs(velocity->GetComponent(k, 2)));
+  }
+  EXPECT_GT(fastest, 0.0);  // the falling grain drags the water
 }
 
 TEST(DumpVtk, ErrorsNameTheProblem) {

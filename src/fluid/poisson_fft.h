@@ -1,0 +1,49 @@
+/// \brief Direct solver for the constant-coefficient pressure Poisson equation on a uniform
+/// cell-centred grid, -lap(p) = r with the 7-point Laplacian, by FFTW real-to-real transforms
+/// chosen per direction from its end conditions (Schumann & Sweet 1988):
+///   periodic                        R2HC / HC2R,       lambda_k = (4/h^2) sin^2(pi k' / n), k' = min(k, n-k)
+///   zero gradient at both ends      REDFT10 / REDFT01, lambda_k = (4/h^2) sin^2(pi k / (2n))
+///   fixed value at both ends        RODFT10 / RODFT01, lambda_k = (4/h^2) sin^2(pi (k+1) / (2n))
+///   zero gradient / fixed value     REDFT11 (RODFT11 the other way round),
+///                                                      lambda_k = (4/h^2) sin^2(pi (2k+1) / (4n))
+/// (ends are cell faces: a fixed value is reached half a cell beyond the last centre). The
+/// eigenvalues add over the three directions. Used directly for model B without exchange and as
+/// the preconditioner of the conjugate gradients for the variable-coefficient equation.
+/// Plans use FFTW_ESTIMATE and one thread, so the result does not depend on timing or threads.
+#pragma once
+
+#include <fftw3.h>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+namespace talus {
+
+/// What one end of a direction imposes on the pressure.
+enum class PressureEnd { ZeroGradient, FixedValue, Periodic };
+
+/// -lap(p) = r on n[0] x n[1] x n[2] cells of edge h (x fastest in memory).
+class PoissonFft {
+ public:
+  PoissonFft(std::array<int, 3> cells, double h, std::array<std::array<PressureEnd, 2>, 3> ends);
+  /// Replaces `values` (the right-hand side) by the solution. When the operator is singular
+  /// (no fixed value anywhere) the solution has zero mean and the mean of r is ignored.
+  void solve(std::vector<double>& values);
+  [[nodiscard]] bool singular() const { return singular_; }
+
+ private:
+  struct PlanDeleter {
+    void operator()(fftw_plan_s* plan) const { fftw_destroy_plan(plan); }
+  };
+  struct BufferDeleter {
+    void operator()(double* data) const { fftw_free(data); }
+  };
+  std::size_t size_ = 0;
+  std::unique_ptr<double, BufferDeleter> buffer_;
+  std::unique_ptr<fftw_plan_s, PlanDeleter> forward_, backward_;
+  std::vector<double> inverse_eigenvalue_;  ///< 1 / (lambda * normalisation), 0 for lambda = 0
+  bool singular_ = false;
+};
+
+}  // namespace talus

@@ -1,0 +1,1006 @@
+/// \brief `fluid_grid uniform`: a staggered (MAC) Cartesian grid of cubic cells over the box,
+/// solving the locally averaged Navier-Stokes equations (Jing et al. 2018, Eq. A1) by a
+/// projection method (Chorin 1968) with the drag exchange implicit in the velocity.
+///
+/// Unknowns: the interstitial velocity u on cell faces (component d on the faces normal to d),
+/// the pressure p' = p - rho_f g_h . (x - x_top) at cell centres, where g_h is the part of
+/// gravity along non-periodic directions (its hydrostatic pressure is exact and never solved
+/// for; gravity along periodic directions drives the flow as a body force g_p). Dividing A1a by
+/// alpha rho_f, with K the drag exchange per volume and U_p the drag-weighted particle velocity:
+///   du/dt + (u . grad) u = -c_m grad p' / rho_f + nu lap u + g_p - K (u - U_p) / (alpha rho_f),
+/// c_m = 1 (model A) or 1/alpha (model B). One step of dt (first order in time, second order
+/// in space: linear-upwind convection, central diffusion):
+///   D = 1 + dt K / (alpha rho_f),
+///   u* = (u^n + dt (-(u.grad)u + nu lap u + g_p + K U_p / (alpha rho_f))) / D,
+///   u^{n+1} = u* - c grad p',  c = dt c_m / (rho_f D),
+/// with p' from the continuity equation A1b, d alpha/dt + div(alpha u) = 0:
+///   div(alpha c grad p') = div(alpha u*) + (alpha^{n+1} - alpha^n) / dt,
+/// solved by conjugate gradients preconditioned with the FFT solve of the constant-coefficient
+/// equation. Every loop writes disjoint data and every sum is taken in a fixed order, so the
+/// result does not depend on the number of threads.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <tuple>
+
+#include "core/domain.h"
+#include "core/error.h"
+#include "core/serialize.h"
+#include "core/simulation.h"
+#include "core/strings.h"
+#include "fluid/fluid_grid.h"
+#include "fluid/poisson_fft.h"
+
+namespace talus {
+namespace {
+
+/// Ghost layers around every staggered array (linear upwind reaches two nodes back).
+constexpr int kGhost = 2;
+/// Sums of more items than this are split into blocks summed in a fixed order.
+constexpr std::size_t kSumBlock = 4096;
+
+/// Sum of f(i) for i < n in a fixed order whatever the thread count: blocks of kSumBlock in
+/// parallel, then the block sums in order.
+template <class F>
+double ordered_sum(std::size_t n, F f) {
+  const std::size_t blocks = (n + kSumBlock - 1) / kSumBlock;
+  std::vector<double> partial(blocks, 0.0);
+  const auto count = static_cast<std::ptrdiff_t>(blocks);
+#pragma omp parallel for schedule(static) if (count > 1)
+  for (std::ptrdiff_t b = 0; b < count; ++b) {
+    const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock, end = std::min(n, begin + kSumBlock);
+    double s = 0.0;
+    for (std::size_t i = begin; i < end; ++i) s += f(i);
+    partial[static_cast<std::size_t>(b)] = s;
+  }
+  double total = 0.0;
+  for (double s : partial) total += s;
+  return total;
+}
+
+/// i brought into [0, n) along a periodic direction (no division for the usual one-off case).
+inline int wrap_index(int i, int n) {
+  if (i >= 0 && i < n) return i;
+  if (i < 0 && i >= -n) return i + n;
+  if (i >= n && i < 2 * n) return i - n;
+  return ((i % n) + n) % n;
+}
+
+/// Two interpolation nodes along one direction and their weights.
+struct AxisStencil {
+  int node[2];
+  double weight[2];
+};
+
+class UniformGrid final : public FluidGrid {
+ public:
+  explicit UniformGrid(FluidGridContext& c) {
+    const Domain& domain = c.sim.domain;
+    while (!c.args.done()) {
+      const std::string key = c.args.word("fluid_grid keyword");
+      if (key == "cell") {
+        settings_.cell = c.args.positive("cell size");
+      } else if (key == "density") {
+        settings_.density = c.args.positive("fluid density");
+      } else if (key == "viscosity") {
+        settings_.viscosity = c.args.positive("fluid viscosity");
+      } else if (key == "model") {
+        settings_.model = c.args.keyword("fluid model", {"A", "B"}) == "A" ? FluidModel::A : FluidModel::B;
+      } else if (key == "tolerance") {
+        settings_.tolerance = c.args.number_in("pressure tolerance", 1e-15, 0.1);
+      } else if (key == "max_iterations") {
+        settings_.max_iterations = static_cast<int>(c.args.integer_at_least("max_iterations", 1));
+      } else {
+        throw ScriptError("unknown fluid_grid uniform keyword '" + key +
+                          "' (known: cell, density, viscosity, model, tolerance, max_iterations)");
+      }
+    }
+    if (settings_.cell <= 0.0) throw ScriptError("fluid_grid uniform needs 'cell SIZE' (the paper uses 2 d)");
+    for (int d = 0; d < 3; ++d) {
+      const double cells = domain.length(d) / settings_.cell;
+      const double whole = std::round(cells);
+      if (whole < 1.0 || std::abs(cells - whole) > 1e-6 * cells) {
+        const double suggestion = domain.length(d) / std::max(1.0, whole);
+        throw ScriptError("fluid_grid: the box length in " + std::string(1, "xyz"[d]) + " (" +
+                          format_number("%g", domain.length(d)) + " m) is not a whole number of cells of " +
+                          format_number("%g", settings_.cell) + " m (" + format_number("%.4g", cells) +
+                          " cells); cell " + format_number("%.6g", suggestion) + " would fit");
+      }
+      if (whole > 4096.0)
+        throw ScriptError("fluid_grid: more than 4096 cells across " + std::string(1, "xyz"[d]));
+      n_[d] = static_cast<int>(whole);
+    }
+    if (static_cast<double>(n_[0]) * n_[1] * n_[2] > 5.0e7)
+      throw ScriptError("fluid_grid: more than 5e7 cells");
+    for (int d = 0; d < 3; ++d) {
+      const FaceKind kind = domain.periodic[d] ? FaceKind::Periodic : FaceKind::Wall;
+      faces_[2 * d].kind = faces_[2 * d + 1].kind = kind;
+    }
+    h_ = settings_.cell;
+    lo_ = domain.lo;
+    for (int c = 0; c < 3; ++c) {
+      for (int d = 0; d < 3; ++d) dims_[c][d] = n_[d] + (c == d ? 1 : 0) + 2 * kGhost;
+      const std::size_t size = static_cast<std::size_t>(dims_[c][0]) * dims_[c][1] * dims_[c][2];
+      for (auto* field : {&u_[c], &star_[c], &exchange_[c], &exchange_velocity_[c], &pressure_gradient_[c],
+                          &viscous_[c], &coefficient_[c], &alpha_face_[c]})
+        field->assign(size, 0.0);
+    }
+    alpha_.assign(cells(), 1.0);
+    alpha_next_.assign(cells(), 1.0);
+    p_.assign(cells(), 0.0);
+  }
+
+  const char* style() const override { return "uniform"; }
+  double min_cell() const override { return h_; }
+  std::size_t cell_count() const override { return cells(); }
+
+  void setup(const Domain& domain, const Vec3& gravity) override {
+    for (int d = 0; d < 3; ++d) {
+      const double length = n_[d] * h_;
+      if (std::abs(domain.length(d) - length) > 1e-6 * length ||
+          std::abs(domain.lo[d] - lo_[d]) > 1e-9 * length)
+        throw ScriptError("the fluid grid no longer matches the box in " + std::string(1, "xyz"[d]) +
+                          " (define fluid_grid after the box is final)");
+      const bool lo = faces_[2 * d].kind == FaceKind::Periodic,
+                 hi = faces_[2 * d + 1].kind == FaceKind::Periodic;
+      if (lo != hi)
+        throw ScriptError(std::string("fluid_boundary: ") + face_name(2 * d) + " and " +
+                          face_name(2 * d + 1) + " must both be periodic or neither");
+      if (lo != domain.periodic[d])
+        throw ScriptError(std::string("fluid_boundary: the fluid is ") + (lo ? "" : "not ") + "periodic in " +
+                          "xyz"[d] + " but the particle boundary is " + (domain.periodic[d] ? "p" : "f") +
+                          " (they must agree)");
+      if (!lo && n_[d] < 2)
+        throw ScriptError(
+            std::string("fluid_grid needs at least 2 cells across the non-periodic direction ") + "xyz"[d]);
+    }
+    bool inflow = false, outflow = false;
+    for (const auto& face : faces_) {
+      inflow = inflow || face.kind == FaceKind::Inflow;
+      outflow = outflow || face.kind == FaceKind::Outflow;
+    }
+    if (inflow && !outflow)
+      throw ScriptError("fluid_boundary: an inflow needs an outflow face for the fluid to leave by");
+    gravity_periodic_ = gravity_hydrostatic_ = Vec3{};
+    for (int d = 0; d < 3; ++d) {
+      if (domain.periodic[d])
+        gravity_periodic_[d] = gravity[d];
+      else
+        gravity_hydrostatic_[d] = gravity[d];
+      // The hydrostatic pressure counts from the highest side of the box against gravity.
+      top_[d] = gravity[d] < 0.0 ? domain.hi[d] : domain.lo[d];
+    }
+    std::array<std::array<PressureEnd, 2>, 3> ends{};
+    for (int d = 0; d < 3; ++d)
+      for (int s = 0; s < 2; ++s) {
+        const FaceKind kind = faces_[2 * d + s].kind;
+        ends[d][s] = kind == FaceKind::Periodic  ? PressureEnd::Periodic
+                     : kind == FaceKind::Outflow ? PressureEnd::FixedValue
+                                                 : PressureEnd::ZeroGradient;
+      }
+    if (!fft_ || ends != ends_) {
+      fft_ = std::make_unique<PoissonFft>(n_, h_, ends);
+      ends_ = ends;
+    }
+    set_boundary_faces(u_);
+    fill_ghosts(u_);
+  }
+
+  long long set_void_fraction(const std::vector<CoupledParticle>& particles, VoidFractionMode mode,
+                              double alpha_min) override {
+    std::vector<double>& solid = scratch_[4];
+    solid.assign(cells(), 0.0);
+    for (const auto& particle : particles) {
+      const double volume =
+          std::numbers::pi * particle.diameter * particle.diameter * particle.diameter / 6.0;
+      if (mode == VoidFractionMode::Centre) {
+        solid[cell_of(particle.x)] += volume;
+        continue;
+      }
+      // The sphere's volume split by the cells it overlaps, as the product of its exact
+      // volume fractions between the cell planes along each axis: continuous in the position
+      // (so d alpha/dt stays the rate at which grains displace water) and exact for a sphere
+      // cut by the planes of one axis. Parts beyond a fixed boundary go to the boundary cell.
+      std::array<std::array<int, 2>, 3> cell{};
+      std::array<std::array<double, 2>, 3> share{};
+      const double r = 0.5 * particle.diameter;
+      for (int d = 0; d < 3; ++d) {
+        const double position = (particle.x[d] - lo_[d]) / h_;
+        const int home = static_cast<int>(std::floor(position));
+        // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
+        const int plane = position - home < 0.5 ? home : home + 1;
+        const double below = sphere_fraction_below((plane - position) * h_, r);
+        cell[d] = {plane - 1, plane};
+        share[d] = {below, 1.0 - below};
+        for (int& c : cell[d]) {
+          if (faces_[2 * d].kind == FaceKind::Periodic)
+            c = wrap_index(c, n_[d]);
+          else
+            c = std::clamp(c, 0, n_[d] - 1);
+        }
+      }
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          for (int e = 0; e < 2; ++e) {
+            const double w = share[0][a] * share[1][b] * share[2][e];
+            if (w != 0.0) solid[cell_index({cell[0][a], cell[1][b], cell[2][e]})] += w * volume;
+          }
+    }
+    long long clamped = 0;
+    for (std::size_t i = 0; i < cells(); ++i) {
+      double alpha = 1.0 - solid[i] / (h_ * h_ * h_);
+      if (alpha < alpha_min) {
+        alpha = alpha_min;
+        ++clamped;
+      }
+      alpha_next_[i] = alpha;
+    }
+    if (!have_alpha_) accept_void_fraction();
+    return clamped;
+  }
+
+  void accept_void_fraction() override {
+    alpha_ = alpha_next_;
+    have_alpha_ = true;
+  }
+
+  void interpolate(const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out,
+                   bool all_fields) const override {
+    out.resize(particles.size());
+    const auto n = static_cast<std::ptrdiff_t>(particles.size());
+#pragma omp parallel for schedule(static) if (n >= 256)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const Vec3& x = particles[static_cast<std::size_t>(i)].x;
+      AtParticle& at = out[static_cast<std::size_t>(i)];
+      const ParticleStencils both = particle_stencils(x);
+      for (int c = 0; c < 3; ++c) {
+        const NodeStencil stencil = node_stencil(c, both);
+        at.velocity[c] = gather(u_[c], stencil);
+        if (!all_fields) continue;
+        at.pressure_gradient[c] = gather(pressure_gradient_[c], stencil);
+        at.viscous[c] = gather(viscous_[c], stencil);
+      }
+      // alpha_f at the point: trilinear in the cell centres (the centre stencils less the ghosts).
+      double alpha = 0.0;
+      for (int e = 0; e < 2; ++e)
+        for (int b = 0; b < 2; ++b)
+          for (int a = 0; a < 2; ++a)
+            alpha += both.centre[0].weight[a] * both.centre[1].weight[b] * both.centre[2].weight[e] *
+                     alpha_[cell_index({both.centre[0].node[a] - kGhost, both.centre[1].node[b] - kGhost,
+                                        both.centre[2].node[e] - kGhost})];
+      at.void_fraction = alpha;
+    }
+  }
+
+  void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
+    for (int c = 0; c < 3; ++c) {
+      std::fill(exchange_[c].begin(), exchange_[c].end(), 0.0);
+      std::fill(exchange_velocity_[c].begin(), exchange_velocity_[c].end(), 0.0);
+    }
+    const double per_volume = 1.0 / (h_ * h_ * h_);
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const double b = beta[i] * per_volume;
+      const ParticleStencils both = particle_stencils(particles[i].x);
+      for (int c = 0; c < 3; ++c) {
+        const NodeStencil stencil = node_stencil(c, both);
+        const double bv = b * particles[i].v[c];
+        for (int m = 0; m < 8; ++m) {
+          exchange_[c][stencil.index[m]] += b * stencil.weight[m];
+          exchange_velocity_[c][stencil.index[m]] += bv * stencil.weight[m];
+        }
+      }
+    }
+  }
+
+  FluidStepReport advance(double dt, long long step) override {
+    FluidStepReport report;
+    const double rho = settings_.density, nu = settings_.viscosity / rho;
+    const bool model_a = settings_.model == FluidModel::A;
+    // Predictor: convection, diffusion, body force and implicit drag, on every unknown face.
+    double max_speed = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      for_unknown_faces(c, [&](int i, int j, int k) {
+        max_speed = std::max(max_speed, std::abs(u_[c][index(c, i, j, k)]));
+      });
+    }
+    report.cfl = max_speed * dt / h_;
+    // The void fraction on every face, once per step.
+    for (int c = 0; c < 3; ++c)
+      for_all_faces(c, [&](int i, int j, int k) {
+        alpha_face_[c][index(c, i, j, k)] = face_alpha(alpha_next_, c, {i, j, k});
+      });
+    const double inv_2h = 1.0 / (2.0 * h_), inv_h2 = 1.0 / (h_ * h_);
+    for (int c = 0; c < 3; ++c) {
+      const std::vector<double>& u = u_[c];
+      const std::array<std::size_t, 3> stride = strides(c);
+      for_unknown_faces_parallel(c, [&](int i, int j, int k) {
+        const std::size_t at = index(c, i, j, k);
+        double convection = 0.0, laplacian = 0.0;
+        for (int d = 0; d < 3; ++d) {
+          const double minus = u[at - stride[d]], plus = u[at + stride[d]];
+          laplacian += plus - 2.0 * u[at] + minus;
+          double advecting = u[at];
+          if (d != c) {
+            // The d-velocity averaged to this face: the four nearest d-faces.
+            std::array<int, 3> node{i, j, k};
+            node[c] -= 1;
+            const std::array<std::size_t, 3> sd = strides(d);
+            const std::vector<double>& v = u_[d];
+            const std::size_t base = index(d, node[0], node[1], node[2]);
+            advecting = 0.25 * (v[base] + v[base + sd[c]] + v[base + sd[d]] + v[base + sd[c] + sd[d]]);
+          }
+          // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from.
+          const double derivative = advecting >= 0.0 ? 3.0 * u[at] - 4.0 * minus + u[at - 2 * stride[d]]
+                                                     : -3.0 * u[at] + 4.0 * plus - u[at + 2 * stride[d]];
+          convection += advecting * derivative * inv_2h;
+        }
+        laplacian *= inv_h2;
+        const double alpha = alpha_face_[c][at];
+        const double denominator = 1.0 + dt * exchange_[c][at] / (alpha * rho);
+        viscous_[c][at] = settings_.viscosity * laplacian;
+        star_[c][at] = (u[at] + dt * (-convection + nu * laplacian + gravity_periodic_[c] +
+                                      exchange_velocity_[c][at] / (alpha * rho))) /
+                       denominator;
+        const double c_face = dt / (rho * denominator) * (model_a ? 1.0 : 1.0 / alpha);
+        coefficient_[c][at] = alpha * c_face;
+      });
+    }
+    set_boundary_faces(star_);
+    // A periodic direction's hi face is its lo face.
+    for (int d = 0; d < 3; ++d)
+      if (faces_[2 * d].kind == FaceKind::Periodic)
+        for_boundary_face(d, 1, [&](int i, int j, int k) {
+          std::array<int, 3> wrapped{i, j, k};
+          wrapped[d] = kGhost;
+          coefficient_[d][index(d, i, j, k)] = coefficient_[d][index(d, wrapped[0], wrapped[1], wrapped[2])];
+        });
+    // Outflow faces carry the neighbouring face's predicted velocity (zero gradient).
+    for (int d = 0; d < 3; ++d)
+      for (int s = 0; s < 2; ++s) {
+        if (faces_[2 * d + s].kind != FaceKind::Outflow) continue;
+        for_boundary_face(d, s, [&](int i, int j, int k) {
+          std::array<int, 3> inner{i, j, k};
+          inner[d] += s == 0 ? 1 : -1;
+          star_[d][index(d, i, j, k)] = star_[d][index(d, inner[0], inner[1], inner[2])];
+          const std::array<int, 3> ijk{i, j, k};
+          coefficient_[d][index(d, i, j, k)] = face_alpha(alpha_next_, d, ijk) * dt / rho *
+                                               (model_a ? 1.0 : 1.0 / face_alpha(alpha_next_, d, ijk));
+        });
+      }
+    // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across).
+    std::vector<double>& rhs = scratch_[5];
+    rhs.assign(cells(), 0.0);
+    const auto nz = static_cast<std::ptrdiff_t>(n_[2]);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < nz; ++k)
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          const std::array<int, 3> cell{i, j, static_cast<int>(k)};
+          double divergence = 0.0;
+          for (int d = 0; d < 3; ++d) {
+            std::array<int, 3> lo{i + kGhost, j + kGhost, static_cast<int>(k) + kGhost}, hi = lo;
+            hi[d] += 1;
+            const std::size_t a = index(d, lo[0], lo[1], lo[2]), b = index(d, hi[0], hi[1], hi[2]);
+            divergence += alpha_face_[d][b] * star_[d][b] - alpha_face_[d][a] * star_[d][a];
+          }
+          const std::size_t at = cell_index(cell);
+          double value = divergence / h_ + (alpha_next_[at] - alpha_[at]) / dt;
+          for (int d = 0; d < 3; ++d)
+            for (int s = 0; s < 2; ++s) {
+              if (faces_[2 * d + s].kind != FaceKind::Outflow) continue;
+              if (cell[d] != (s == 0 ? 0 : n_[d] - 1)) continue;
+              std::array<int, 3> face{i + kGhost, j + kGhost, static_cast<int>(k) + kGhost};
+              face[d] += s;
+              value -= 2.0 * coefficient_[d][index(d, face[0], face[1], face[2])] *
+                       outflow_pressure(2 * d + s, cell) / (h_ * h_);
+            }
+          rhs[at] = value;
+        }
+    solve_pressure(rhs, report, step);
+    // Corrector: u = u* - c grad p' on the unknown faces.
+    for (int c = 0; c < 3; ++c) {
+      for_unknown_faces(c, [&](int i, int j, int k) {
+        const std::size_t at = index(c, i, j, k);
+        const std::array<int, 3> ijk{i, j, k};
+        const double gradient = face_pressure_gradient(c, ijk);
+        pressure_gradient_[c][at] = gradient;
+        u_[c][at] = star_[c][at] - coefficient_[c][at] / alpha_face_[c][at] * gradient;
+      });
+    }
+    set_boundary_faces(u_);
+    fill_ghosts(u_);
+    update_kinetic_energy();
+    alpha_ = alpha_next_;
+    for (int c = 0; c < 3; ++c)
+      for_unknown_faces(c, [&](int i, int j, int k) {
+        if (!std::isfinite(u_[c][index(c, i, j, k)]))
+          throw ScriptError("the fluid velocity is not finite at step " + std::to_string(step) +
+                            " (the fluid time step is too large for the grid and flow)");
+      });
+    return report;
+  }
+
+  Vec3 exchange_force_on_fluid() const override {
+    Vec3 total;
+    const double volume = h_ * h_ * h_;
+    for (int c = 0; c < 3; ++c) {
+      double sum = 0.0;
+      for_unknown_faces(c, [&](int i, int j, int k) {
+        const std::size_t at = index(c, i, j, k);
+        sum += exchange_velocity_[c][at] - exchange_[c][at] * u_[c][at];
+      });
+      total[c] = sum * volume;
+    }
+    return total;
+  }
+
+  FluidSnapshot snapshot() const override {
+    FluidSnapshot s;
+    s.cells = n_;
+    s.origin = lo_;
+    s.cell = h_;
+    s.velocity.resize(cells());
+    s.pressure.resize(cells());
+    s.void_fraction = alpha_;
+    s.particle_velocity.resize(cells());
+    s.exchange.resize(cells());
+    for (int k = 0; k < n_[2]; ++k)
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          const std::array<int, 3> cell{i, j, k};
+          const std::size_t at = cell_index(cell);
+          double exchange = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            std::array<int, 3> lo{i + kGhost, j + kGhost, k + kGhost}, hi = lo;
+            hi[c] += 1;
+            const std::size_t a = index(c, lo[0], lo[1], lo[2]), b = index(c, hi[0], hi[1], hi[2]);
+            s.velocity[at][c] = 0.5 * (u_[c][a] + u_[c][b]);
+            const double k_sum = exchange_[c][a] + exchange_[c][b];
+            s.particle_velocity[at][c] =
+                k_sum > 0.0 ? (exchange_velocity_[c][a] + exchange_velocity_[c][b]) / k_sum : 0.0;
+            exchange += k_sum / 6.0;
+          }
+          s.exchange[at] = exchange;
+          const Vec3 centre{lo_.x + (i + 0.5) * h_, lo_.y + (j + 0.5) * h_, lo_.z + (k + 0.5) * h_};
+          s.pressure[at] = p_[at] + settings_.density * dot(gravity_hydrostatic_, centre - top_);
+        }
+    return s;
+  }
+
+  Vec3 kinetic_energy() const override {
+    return kinetic_energy_;
+  }
+
+  std::string save_state() const override {
+    StateWriter out;
+    for (int d = 0; d < 3; ++d) out.put<std::int32_t>(n_[d]);
+    out.put(h_);
+    for (int c = 0; c < 3; ++c) {
+      out.put_vector(u_[c]);
+      out.put_vector(pressure_gradient_[c]);
+      out.put_vector(viscous_[c]);
+      out.put_vector(exchange_[c]);
+      out.put_vector(exchange_velocity_[c]);
+    }
+    out.put_vector(p_);
+    out.put_vector(alpha_);
+    out.put<std::uint8_t>(have_alpha_ ? 1 : 0);
+    return out.bytes();
+  }
+
+  void restore_state(const std::string& bytes) override {
+    StateReader in(bytes, "the fluid state in the restart file");
+    for (int d = 0; d < 3; ++d)
+      if (in.get<std::int32_t>() != n_[d])
+        throw ScriptError("the restart file's fluid grid has another number of cells than this fluid_grid");
+    if (in.get<double>() != h_) throw ScriptError("the restart file's fluid grid has another cell size");
+    for (int c = 0; c < 3; ++c) {
+      u_[c] = in.get_vector<double>(u_[c].size());
+      pressure_gradient_[c] = in.get_vector<double>(u_[c].size());
+      viscous_[c] = in.get_vector<double>(u_[c].size());
+      exchange_[c] = in.get_vector<double>(u_[c].size());
+      exchange_velocity_[c] = in.get_vector<double>(u_[c].size());
+    }
+    p_ = in.get_vector<double>(cells());
+    alpha_ = in.get_vector<double>(cells());
+    have_alpha_ = in.get<std::uint8_t>() != 0;
+    in.finish();
+    update_kinetic_energy();
+  }
+
+ private:
+  /// (1/2) V_fc rho_f sum over cells of the cell-centred velocity squared, per direction (Eq. 6b),
+  /// summed in a fixed order; kept in kinetic_energy_ after every change of the velocity.
+  void update_kinetic_energy() {
+    const double factor = 0.5 * h_ * h_ * h_ * settings_.density;
+    const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t step = strides(c)[c];
+      kinetic_energy_[c] = factor * ordered_sum(rows, [&](std::size_t row) {
+                             const int j = static_cast<int>(row % static_cast<std::size_t>(n_[1]));
+                             const int k = static_cast<int>(row / static_cast<std::size_t>(n_[1]));
+                             const std::size_t first = index(c, kGhost, j + kGhost, k + kGhost);
+                             double sum = 0.0;
+                             for (int i = 0; i < n_[0]; ++i) {
+                               const std::size_t lo = first + static_cast<std::size_t>(i);
+                               const double v = 0.5 * (u_[c][lo] + u_[c][lo + step]);
+                               sum += v * v;
+                             }
+                             return sum;
+                           });
+    }
+  }
+
+  [[nodiscard]] std::size_t cells() const {
+    return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  }
+  [[nodiscard]] std::size_t cell_index(const std::array<int, 3>& cell) const {
+    return static_cast<std::size_t>(cell[0]) +
+           static_cast<std::size_t>(n_[0]) * (cell[1] + static_cast<std::size_t>(n_[1]) * cell[2]);
+  }
+  /// Index of padded node (i, j, k) of component c.
+  [[nodiscard]] std::size_t index(int c, int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(dims_[c][0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims_[c][1]) * k);
+  }
+
+  /// The cell holding x (positions beyond a fixed boundary go to the boundary cell, beyond a
+  /// periodic one wrap).
+  [[nodiscard]] std::size_t cell_of(const Vec3& x) const {
+    std::array<int, 3> cell{};
+    for (int d = 0; d < 3; ++d) {
+      int i = static_cast<int>(std::floor((x[d] - lo_[d]) / h_));
+      if (faces_[2 * d].kind == FaceKind::Periodic)
+        i = wrap_index(i, n_[d]);
+      else
+        i = std::clamp(i, 0, n_[d] - 1);
+      cell[d] = i;
+    }
+    return cell_index(cell);
+  }
+
+  /// The range of unknown faces of component c along its own direction (padded indices).
+  [[nodiscard]] std::pair<int, int> unknown_range(int c) const {
+    if (faces_[2 * c].kind == FaceKind::Periodic) return {kGhost, kGhost + n_[c] - 1};
+    const int first = kGhost + (faces_[2 * c].kind == FaceKind::Outflow ? 0 : 1);
+    const int last = kGhost + n_[c] - (faces_[2 * c + 1].kind == FaceKind::Outflow ? 0 : 1);
+    return {first, last};
+  }
+
+  /// Calls f(i, j, k) (padded indices) for every unknown face of component c.
+  template <class F>
+  void for_unknown_faces(int c, F&& f) const {
+    std::array<int, 3> first{}, last{};
+    for (int d = 0; d < 3; ++d) {
+      if (d == c) {
+        std::tie(first[d], last[d]) = unknown_range(c);
+      } else {
+        first[d] = kGhost;
+        last[d] = kGhost + n_[d] - 1;
+      }
+    }
+    for (int k = first[2]; k <= last[2]; ++k)
+      for (int j = first[1]; j <= last[1]; ++j)
+        for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
+  }
+
+  /// for_unknown_faces split over threads by rows (each face written by one thread).
+  template <class F>
+  void for_unknown_faces_parallel(int c, F&& f) const {
+    std::array<int, 3> first{kGhost, kGhost, kGhost}, last{};
+    for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - 1;
+    std::tie(first[c], last[c]) = unknown_range(c);
+    const int rows_j = last[1] - first[1] + 1, rows = rows_j * (last[2] - first[2] + 1);
+    const bool threads = static_cast<long long>(rows) * (last[0] - first[0] + 1) >= 8192;
+#pragma omp parallel for schedule(static) if (threads)
+    for (int row = 0; row < rows; ++row) {
+      const int j = first[1] + row % rows_j, k = first[2] + row / rows_j;
+      for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
+    }
+  }
+
+  /// Calls f(i, j, k) for every face of component c, boundary faces included.
+  template <class F>
+  void for_all_faces(int c, F&& f) const {
+    std::array<int, 3> last{};
+    for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - (d == c ? 0 : 1);
+    for (int k = kGhost; k <= last[2]; ++k)
+      for (int j = kGhost; j <= last[1]; ++j)
+        for (int i = kGhost; i <= last[0]; ++i) f(i, j, k);
+  }
+
+  /// Index steps along x, y, z in the padded array of component c.
+  [[nodiscard]] std::array<std::size_t, 3> strides(int c) const {
+    return {1, static_cast<std::size_t>(dims_[c][0]),
+            static_cast<std::size_t>(dims_[c][0]) * static_cast<std::size_t>(dims_[c][1])};
+  }
+
+  /// Calls f(i, j, k) for every face of component d on box side s (0 lo, 1 hi).
+  template <class F>
+  void for_boundary_face(int d, int s, F&& f) const {
+    std::array<int, 3> first{kGhost, kGhost, kGhost}, last{};
+    for (int e = 0; e < 3; ++e) last[e] = kGhost + n_[e] - 1;
+    first[d] = last[d] = kGhost + (s == 0 ? 0 : n_[d]);
+    for (int k = first[2]; k <= last[2]; ++k)
+      for (int j = first[1]; j <= last[1]; ++j)
+        for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
+  }
+
+  /// The void fraction on a face of component c: the mean of the two cells beside it (the one
+  /// inside at a fixed boundary, the wrapped one at a periodic boundary).
+  [[nodiscard]] double face_alpha(const std::vector<double>& alpha, int c,
+                                  const std::array<int, 3>& face) const {
+    std::array<int, 3> below{face[0] - kGhost, face[1] - kGhost, face[2] - kGhost}, above = below;
+    below[c] -= 1;
+    const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
+    if (below[c] < 0) {
+      if (!periodic) return alpha[cell_index(above)];
+      below[c] += n_[c];
+    }
+    if (above[c] >= n_[c]) {
+      if (!periodic) return alpha[cell_index(below)];
+      above[c] -= n_[c];
+    }
+    return 0.5 * (alpha[cell_index(below)] + alpha[cell_index(above)]);
+  }
+
+  /// The modified outflow pressure p' on face `face_index` beside `cell`.
+  [[nodiscard]] double outflow_pressure(int face_index, const std::array<int, 3>& cell) const {
+    const int d = face_index / 2;
+    Vec3 centre{lo_.x + (cell[0] + 0.5) * h_, lo_.y + (cell[1] + 0.5) * h_, lo_.z + (cell[2] + 0.5) * h_};
+    centre[d] = face_index % 2 == 0 ? lo_[d] : lo_[d] + n_[d] * h_;
+    return faces_[static_cast<std::size_t>(face_index)].pressure -
+           settings_.density * dot(gravity_hydrostatic_, centre - top_);
+  }
+
+  /// d p'/dx_c on an unknown face of component c (outflow faces: against the fixed value).
+  [[nodiscard]] double face_pressure_gradient(int c, const std::array<int, 3>& face) const {
+    std::array<int, 3> below{face[0] - kGhost, face[1] - kGhost, face[2] - kGhost}, above = below;
+    below[c] -= 1;
+    if (faces_[2 * c].kind == FaceKind::Periodic) {
+      if (below[c] < 0) below[c] += n_[c];
+      return (p_[cell_index(above)] - p_[cell_index(below)]) / h_;
+    }
+    if (below[c] < 0) return 2.0 * (p_[cell_index(above)] - outflow_pressure(2 * c, above)) / h_;
+    if (above[c] >= n_[c]) return 2.0 * (outflow_pressure(2 * c + 1, below) - p_[cell_index(below)]) / h_;
+    return (p_[cell_index(above)] - p_[cell_index(below)]) / h_;
+  }
+
+  /// The 7-point stencil of -div(beta grad p) with homogeneous boundaries, from coefficient_:
+  /// for each cell its six neighbours and face coefficients (zero across a wall, the wrapped
+  /// cell across a periodic face) and the diagonal (which counts 2 beta at an outflow face).
+  void build_operator() {
+    const std::size_t n = cells();
+    neighbour_.resize(6 * n);
+    weight_.resize(6 * n);
+    diagonal_.resize(n);
+    const double inv_h2 = 1.0 / (h_ * h_);
+    for (int k = 0; k < n_[2]; ++k)
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          const std::array<int, 3> cell{i, j, k};
+          const std::size_t at = cell_index(cell);
+          double diagonal = 0.0;
+          for (int d = 0; d < 3; ++d)
+            for (int s = 0; s < 2; ++s) {
+              const std::size_t slot = 6 * at + static_cast<std::size_t>(2 * d + s);
+              std::array<int, 3> face{i + kGhost, j + kGhost, k + kGhost};
+              face[d] += s;
+              const double beta = coefficient_[d][index(d, face[0], face[1], face[2])] * inv_h2;
+              std::array<int, 3> other = cell;
+              other[d] += s == 0 ? -1 : 1;
+              neighbour_[slot] = static_cast<std::uint32_t>(at);
+              weight_[slot] = 0.0;
+              if (other[d] < 0 || other[d] >= n_[d]) {
+                const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
+                if (kind == FaceKind::Outflow) diagonal += 2.0 * beta;
+                if (kind != FaceKind::Periodic) continue;
+                other[d] = (other[d] + n_[d]) % n_[d];
+              }
+              neighbour_[slot] = static_cast<std::uint32_t>(cell_index(other));
+              weight_[slot] = beta;
+              diagonal += beta;
+            }
+          diagonal_[at] = diagonal;
+        }
+  }
+
+  /// y = -div(beta grad x) by the stencil of build_operator.
+  void apply_operator(const std::vector<double>& x, std::vector<double>& y) const {
+    const auto n = static_cast<std::ptrdiff_t>(cells());
+#pragma omp parallel for schedule(static) if (n >= 16384)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      const std::uint32_t* nb = &neighbour_[6 * i];
+      const double* w = &weight_[6 * i];
+      y[i] = diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
+                                    w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+    }
+  }
+
+  /// Solves -div(beta grad p') = -rhs for p_ by conjugate gradients, preconditioned with the
+  /// FFT solve for the mean coefficient, from the previous pressure.
+  void solve_pressure(std::vector<double>& rhs, FluidStepReport& report, long long step) {
+    const std::size_t n = cells();
+    for (auto& value : rhs) value = -value;
+    const bool singular = fft_->singular();
+    auto remove_mean = [&](std::vector<double>& v) {
+      if (!singular) return;
+      const double mean = ordered_sum(n, [&](std::size_t i) { return v[i]; }) / static_cast<double>(n);
+      for (auto& value : v) value -= mean;
+    };
+    remove_mean(rhs);
+    double coefficient_sum = 0.0;
+    long long coefficient_count = 0;
+    for (int c = 0; c < 3; ++c)
+      for_unknown_faces(c, [&](int i, int j, int k) {
+        coefficient_sum += coefficient_[c][index(c, i, j, k)];
+        ++coefficient_count;
+      });
+    const double mean_coefficient = coefficient_count > 0 ? coefficient_sum / coefficient_count : 1.0;
+    build_operator();
+    auto dot_product = [&](const std::vector<double>& a, const std::vector<double>& b) {
+      return ordered_sum(n, [&](std::size_t i) { return a[i] * b[i]; });
+    };
+    const double rhs_norm = std::sqrt(dot_product(rhs, rhs));
+    if (rhs_norm == 0.0) {
+      std::fill(p_.begin(), p_.end(), 0.0);
+      report.iterations = 0;
+      report.residual = 0.0;
+      return;
+    }
+    std::vector<double>&r = scratch_[0], &z = scratch_[1], &direction = scratch_[2], &q = scratch_[3];
+    for (auto* v : {&r, &z, &direction, &q}) v->resize(n);
+    apply_operator(p_, q);
+    for (std::size_t i = 0; i < n; ++i) r[i] = rhs[i] - q[i];
+    remove_mean(r);
+    auto precondition = [&](const std::vector<double>& in, std::vector<double>& out) {
+      out = in;
+      fft_->solve(out);
+      for (auto& value : out) value /= mean_coefficient;
+    };
+    const double target = settings_.tolerance * rhs_norm;
+    double residual = std::sqrt(dot_product(r, r));
+    int iteration = 0;
+    if (residual > target) {
+      precondition(r, z);
+      direction = z;
+      double rz = dot_product(r, z);
+      while (iteration < settings_.max_iterations) {
+        ++iteration;
+        apply_operator(direction, q);
+        const double curvature = dot_product(direction, q);
+        if (!(curvature > 0.0)) break;
+        const double step_length = rz / curvature;
+        residual = std::sqrt(ordered_sum(n, [&](std::size_t i) {
+          p_[i] += step_length * direction[i];
+          r[i] -= step_length * q[i];
+          return r[i] * r[i];
+        }));
+        if (residual <= target) break;
+        precondition(r, z);
+        const double rz_next = dot_product(r, z);
+        const double ratio = rz_next / rz;
+        rz = rz_next;
+        for (std::size_t i = 0; i < n; ++i) direction[i] = z[i] + ratio * direction[i];
+      }
+    }
+    report.iterations = iteration;
+    report.residual = residual / rhs_norm;
+    if (!(residual <= target))
+      throw ScriptError("the fluid pressure solver did not converge at step " + std::to_string(step) +
+                        ": residual " + format_number("%.3g", report.residual) + " after " +
+                        std::to_string(iteration) + " iterations (tolerance " +
+                        format_number("%g", settings_.tolerance) +
+                        "; raise max_iterations or reduce the time step)");
+    remove_mean(p_);
+  }
+
+  /// Boundary faces with a prescribed normal velocity (walls 0, inflow V), and the periodic
+  /// copy of the lo face at the hi end.
+  void set_boundary_faces(std::array<std::vector<double>, 3>& field) const {
+    for (int d = 0; d < 3; ++d)
+      for (int s = 0; s < 2; ++s) {
+        const FaceCondition& face = faces_[static_cast<std::size_t>(2 * d + s)];
+        for_boundary_face(d, s, [&](int i, int j, int k) {
+          double& value = field[d][index(d, i, j, k)];
+          switch (face.kind) {
+            case FaceKind::Wall:
+            case FaceKind::Slip: value = 0.0; break;
+            case FaceKind::Inflow: value = face.velocity[d]; break;
+            case FaceKind::Outflow: break;
+            case FaceKind::Periodic:
+              if (s == 1) {
+                std::array<int, 3> wrapped{i, j, k};
+                wrapped[d] = kGhost;
+                value = field[d][index(d, wrapped[0], wrapped[1], wrapped[2])];
+              }
+              break;
+          }
+        });
+      }
+  }
+
+  /// Ghost layers of every component from the face conditions: mirrored about the boundary,
+  /// with the sign that gives the boundary value (walls: zero velocity; slip and outflow: zero
+  /// gradient of the tangential velocity; inflow: the inflow velocity), or wrapped.
+  void fill_ghosts(std::array<std::vector<double>, 3>& field) const {
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double>& f = field[c];
+      for (int d = 0; d < 3; ++d) {
+        const bool normal = d == c;
+        const int faces = n_[d] + (normal ? 1 : 0);  // nodes along d without ghosts
+        for (int s = 0; s < 2; ++s) {
+          const FaceCondition& face = faces_[static_cast<std::size_t>(2 * d + s)];
+          for (int g = 1; g <= kGhost; ++g) {
+            int ghost = 0, mirror = 0, wrapped = 0;
+            if (s == 0) {
+              ghost = kGhost - g;
+              mirror = normal ? kGhost + g : kGhost + g - 1;
+              wrapped = normal ? kGhost + n_[d] - g : kGhost + n_[d] - g;
+            } else {
+              ghost = kGhost + faces - 1 + g;
+              mirror = normal ? kGhost + n_[d] - g : kGhost + n_[d] - g;
+              wrapped = normal ? kGhost + g : kGhost + g - 1;
+            }
+            double sign = 1.0, offset = 0.0;
+            switch (face.kind) {
+              case FaceKind::Periodic: break;
+              case FaceKind::Wall: sign = -1.0; break;
+              case FaceKind::Slip: sign = normal ? -1.0 : 1.0; break;
+              case FaceKind::Outflow: sign = 1.0; break;
+              case FaceKind::Inflow:
+                sign = -1.0;
+                offset = 2.0 * face.velocity[c];
+                break;
+            }
+            // The cross-section normal to d, walked by strides.
+            const std::array<std::size_t, 3> stride = strides(c);
+            const int e1 = d == 0 ? 1 : 0, e2 = d == 2 ? 1 : 2;
+            const std::size_t ghost_offset = static_cast<std::size_t>(ghost) * stride[d];
+            const std::size_t source_offset =
+                static_cast<std::size_t>(face.kind == FaceKind::Periodic ? wrapped : mirror) * stride[d];
+            const bool periodic = face.kind == FaceKind::Periodic;
+            for (int b = 0; b < dims_[c][e2]; ++b)
+              for (int a = 0; a < dims_[c][e1]; ++a) {
+                const std::size_t base =
+                    static_cast<std::size_t>(a) * stride[e1] + static_cast<std::size_t>(b) * stride[e2];
+                const double source = f[base + source_offset];
+                f[base + ghost_offset] = periodic ? source : offset + sign * source;
+              }
+          }
+        }
+      }
+    }
+  }
+
+  /// Interpolation nodes of component c for a point: trilinear between the nearest unknown
+  /// nodes; beyond the last unknown node of a fixed direction the nearest one takes all the
+  /// weight, across a periodic direction the nodes wrap. The same weights spread the drag
+  /// reaction, which makes the exchange conserve momentum.
+  [[nodiscard]] std::array<AxisStencil, 3> face_stencil(int c, const Vec3& x) const {
+    const ParticleStencils both = particle_stencils(x);
+    std::array<AxisStencil, 3> stencil{};
+    for (int d = 0; d < 3; ++d) stencil[d] = d == c ? both.face[d] : both.centre[d];
+    return stencil;
+  }
+
+  /// One direction of face_stencil: nodes first..last (padded), wrapping when periodic.
+  [[nodiscard]] AxisStencil axis_stencil(int d, double position, int first, int last) const {
+    AxisStencil axis{};
+    const double floor_position = std::floor(position);
+    const int node = static_cast<int>(floor_position);
+    const double t = position - floor_position;
+    if (faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic) {
+      axis.node[0] = kGhost + wrap_index(node - kGhost, n_[d]);
+      axis.node[1] = kGhost + wrap_index(node + 1 - kGhost, n_[d]);
+      axis.weight[0] = 1.0 - t;
+      axis.weight[1] = t;
+    } else if (position <= first || last <= first) {
+      axis.node[0] = axis.node[1] = first;
+      axis.weight[0] = 1.0;
+      axis.weight[1] = 0.0;
+    } else if (position >= last) {
+      axis.node[0] = axis.node[1] = last;
+      axis.weight[0] = 1.0;
+      axis.weight[1] = 0.0;
+    } else {
+      axis.node[0] = node;
+      axis.node[1] = node + 1;
+      axis.weight[0] = 1.0 - t;
+      axis.weight[1] = t;
+    }
+    return axis;
+  }
+
+  /// For one point, the stencils along each direction on the faces normal to it (`face`) and
+  /// on the cell centres (`centre`, padded): component c uses face[c] and centre elsewhere.
+  struct ParticleStencils {
+    std::array<AxisStencil, 3> face, centre;
+  };
+  [[nodiscard]] ParticleStencils particle_stencils(const Vec3& x) const {
+    ParticleStencils out;
+    for (int d = 0; d < 3; ++d) {
+      const double position = (x[d] - lo_[d]) / h_ + kGhost;
+      const auto [first, last] = unknown_range(d);
+      out.face[d] = axis_stencil(d, position, first, last);
+      out.centre[d] = axis_stencil(d, position - 0.5, kGhost, kGhost + n_[d] - 1);
+    }
+    return out;
+  }
+
+  /// The eight nodes of face_stencil as array indices with their weights (a node that takes
+  /// no weight repeats its neighbour with weight 0).
+  struct NodeStencil {
+    std::array<std::size_t, 8> index;
+    std::array<double, 8> weight;
+  };
+  [[nodiscard]] NodeStencil node_stencil(int c, const Vec3& x) const {
+    return node_stencil(c, particle_stencils(x));
+  }
+  [[nodiscard]] NodeStencil node_stencil(int c, const ParticleStencils& both) const {
+    std::array<AxisStencil, 3> s{};
+    for (int d = 0; d < 3; ++d) s[d] = d == c ? both.face[d] : both.centre[d];
+    const std::size_t sx = 1, sy = static_cast<std::size_t>(dims_[c][0]),
+                      sz = static_cast<std::size_t>(dims_[c][0]) * static_cast<std::size_t>(dims_[c][1]);
+    NodeStencil out{};
+    int m = 0;
+    for (int e = 0; e < 2; ++e)
+      for (int b = 0; b < 2; ++b) {
+        const std::size_t base =
+            sz * static_cast<std::size_t>(s[2].node[e]) + sy * static_cast<std::size_t>(s[1].node[b]);
+        const double wyz = s[1].weight[b] * s[2].weight[e];
+        for (int a = 0; a < 2; ++a, ++m) {
+          out.index[m] = base + sx * static_cast<std::size_t>(s[0].node[a]);
+          out.weight[m] = s[0].weight[a] * wyz;
+        }
+      }
+    return out;
+  }
+
+  static double gather(const std::vector<double>& field, const NodeStencil& s) {
+    double sum = 0.0;
+    for (int m = 0; m < 8; ++m) sum += s.weight[m] * field[s.index[m]];
+    return sum;
+  }
+
+  /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
+  /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r.
+  static double sphere_fraction_below(double zeta, double r) {
+    if (zeta <= -r) return 0.0;
+    if (zeta >= r) return 1.0;
+    return (zeta + r) * (zeta + r) * (2.0 * r - zeta) / (4.0 * r * r * r);
+  }
+
+  std::array<int, 3> n_{};
+  double h_ = 0.0;
+  Vec3 lo_;
+  Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
+  std::array<std::array<int, 3>, 3> dims_{};
+  /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, grad p', mu lap u,
+  /// and the pressure equation's coefficient alpha c.
+  std::array<std::vector<double>, 3> u_, star_, exchange_, exchange_velocity_, pressure_gradient_, viscous_,
+      coefficient_, alpha_face_;
+  std::vector<double> alpha_, alpha_next_, p_;
+  bool have_alpha_ = false;
+  std::unique_ptr<PoissonFft> fft_;
+  std::array<std::array<PressureEnd, 2>, 3> ends_{};
+  /// The pressure operator's stencil (build_operator) and the solver's work vectors.
+  std::vector<std::uint32_t> neighbour_;
+  std::vector<double> weight_, diagonal_;
+  std::array<std::vector<double>, 6> scratch_;
+  Vec3 kinetic_energy_;
+};
+
+}  // namespace
+
+FluidGridRegistry make_fluid_grid_registry() {
+  FluidGridRegistry registry("fluid grid style");
+  registry.add("uniform", [](FluidGridContext& c) -> std::unique_ptr<FluidGrid> {
+    return std::make_unique<UniformGrid>(c);
+  });
+  return registry;
+}
+
+}  // namespace talus

@@ -1,0 +1,226 @@
+// The fluid solver against analytic answers (validation.md, fluid section): hydrostatic rest,
+// plane Poiseuille flow, the pressure drop of a fixed bed (Di Felice's uniform-bed value and
+// Ergun), model A against model B, and the void fraction of a known packing.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "core/simulation.h"
+#include "support/script_runner.h"
+
+namespace talus {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::ScriptRunner;
+
+constexpr double kPi = std::numbers::pi;
+
+FluidSnapshot snapshot_of(ScriptRunner& runner) {
+  return runner.interpreter().simulation().fluid->snapshot();
+}
+
+std::size_t cell_at(const FluidSnapshot& s, int i, int j, int k) {
+  return static_cast<std::size_t>(i + s.cells[0] * (j + s.cells[1] * k));
+}
+
+// A closed tank of water under gravity, with a frozen heap of grains on its floor: the fluid
+// stays at rest and its pressure is rho g (H - z), under both models.
+void check_hydrostatic(const std::string& model) {
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary f f f\nregion box block 0 0.008 0 0.008 0 0.02\ncreate_box 1 box\n"
+      "region heap block 0.001 0.007 0.001 0.007 0.0005 0.006\n"
+      "create_particles 1 random 60 4 heap diameter constant 0.001 density 2650\n"
+      "fix glue all freeze\nfix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n"
+      "fluid_grid uniform cell 0.002 density 1000 viscosity 1e-3 model " +
+      model +
+      "\n"
+      "fix cfd all fluid/couple every 10\nrun 200\n");
+  const FluidSnapshot s = snapshot_of(runner);
+  double fastest = 0.0, worst = 0.0;
+  for (int k = 0; k < s.cells[2]; ++k)
+    for (int j = 0; j < s.cells[1]; ++j)
+      for (int i = 0; i < s.cells[0]; ++i) {
+        const std::size_t at = cell_at(s, i, j, k);
+        fastest = std::max(fastest, norm(s.velocity[at]));
+        const double depth = 0.02 - (k + 0.5) * 0.002;
+        const double expected = 1000.0 * 9.81 * depth;
+        worst = std::max(worst, std::abs(s.pressure[at] - expected) / expected);
+      }
+  EXPECT_LT(fastest, 1e-9) << "model " << model;
+  EXPECT_LT(worst, 1e-6) << "model " << model;
+  // The grains displace water: some cells are less than all fluid.
+  double least = 1.0;
+  for (double alpha : s.void_fraction) least = std::min(least, alpha);
+  EXPECT_LT(least, 0.99);
+}
+
+TEST(UniformGrid, HydrostaticRestUnderModelA) {
+  check_hydrostatic("A");
+}
+TEST(UniformGrid, HydrostaticRestUnderModelB) {
+  check_hydrostatic("B");
+}
+
+// Walls at z = 0 and H = 16 cells, gravity g along the periodic x: u(z) = g z (H - z) / (2 nu).
+TEST(UniformGrid, PlanePoiseuilleMatchesTheParabolaAtSixteenCells) {
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary p p f\nregion box block 0 0.002 0 0.002 0 0.016\ncreate_box 1 box\n"
+      "fix g all gravity 0.01 vector 1 0 0\ntimestep 0.01\nthermo 0\n"
+      "fluid_grid uniform cell 0.001 density 1000 viscosity 0.01\nfix cfd all fluid/couple every 1\nrun "
+      "4000\n");
+  const FluidSnapshot s = snapshot_of(runner);
+  const double nu = 1e-5, g = 0.01, height = 0.016, peak = g * height * height / (8.0 * nu);
+  double worst = 0.0;
+  for (int k = 0; k < 16; ++k) {
+    const double z = (k + 0.5) * 0.001;
+    const double expected = g * z * (height - z) / (2.0 * nu);
+    worst = std::max(worst, std::abs(s.velocity[cell_at(s, 0, 0, k)].x - expected) / peak);
+    EXPECT_NEAR(s.velocity[cell_at(s, 1, 1, k)].y, 0.0, 1e-12);
+  }
+  std::printf("Poiseuille: largest deviation %.3g of the peak speed\n", worst);
+  EXPECT_LT(worst, 0.01) << "largest deviation from the parabola, relative to the peak speed";
+}
+
+// A fixed body-centred cubic bed of 1 mm spheres, porosity 0.45, filling cells 3 to 8 of a
+// column of 12 cells (2 lattice periods per cell, periodic across), with water entering at the
+// bottom at the superficial speed U and leaving at the top.
+struct Bed {
+  static constexpr double kDiameter = 1e-3, kSolid = 0.55;
+  double lattice = std::cbrt(2.0 * kPi / (6.0 * kSolid)) * kDiameter;  // 2 spheres per cube
+  double cell = 2.0 * lattice;
+  int particles = 0;
+
+  std::string script(const std::string& model, const std::string& drag, double speed, int steps,
+                     const std::string& extra = "") {
+    std::ostringstream out;
+    out.precision(17);
+    out << "atom_style sphere\nboundary p p f\nregion box block 0 " << 2 * cell << " 0 " << 2 * cell << " 0 "
+        << 12 * cell << "\ncreate_box 1 box\n";
+    particles = 0;
+    for (int k = 6; k < 18; ++k)
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+          for (int corner = 0; corner < 2; ++corner) {
+            const double shift = corner * 0.5 * lattice + 0.25 * lattice;
+            out << "create_particles 1 single " << i * lattice + shift << " " << j * lattice + shift << " "
+                << k * lattice + shift << " diameter constant " << kDiameter << " density 2650\n";
+            ++particles;
+          }
+    out << "fix glue all freeze\ntimestep 1e-5\nthermo 0\n"
+        << "fluid_grid uniform cell " << cell << " density 1000 viscosity 1e-3 model " << model << "\n"
+        << "fluid_boundary zlo inflow 0 0 " << speed << " zhi outflow 0\n"
+        << "fix cfd all fluid/couple every 10 drag " << drag << "\n"
+        << extra << "run " << steps << "\n";
+    return out.str();
+  }
+};
+
+/// Pressure gradient -dp/dz between the centres of cells 4 and 7 (inside the bed).
+double bed_gradient(const FluidSnapshot& s) {
+  double p4 = 0.0, p7 = 0.0;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      p4 += 0.25 * s.pressure[cell_at(s, i, j, 4)];
+      p7 += 0.25 * s.pressure[cell_at(s, i, j, 7)];
+    }
+  return (p4 - p7) / (3.0 * s.cell);
+}
+
+// Di Felice for a uniform bed (validation.md check 5): dP/L = (3/4)(1-eps) C_d rho eps^(1-chi)
+// u^2 / d with u = U/eps and Re = rho d eps u / mu; within 3 %, and within 20 % of Ergun.
+TEST(UniformGrid, FixedBedPressureDropIsDiFelicesAndNearErgun) {
+  const double speed = 0.005, eps = 1.0 - Bed::kSolid, d = Bed::kDiameter, rho = 1000.0, mu = 1e-3;
+  Bed bed;
+  ScriptRunner runner;
+  runner.run(bed.script("A", "difelice", speed, 300));
+  const FluidSnapshot s = snapshot_of(runner);
+  const double u = speed / eps, re = rho * d * eps * u / mu;
+  const double cd = std::pow(0.63 + 4.8 / std::sqrt(re), 2);
+  const double chi = 3.7 - 0.65 * std::exp(-0.5 * std::pow(1.5 - std::log10(re), 2));
+  const double di_felice = 0.75 * (1.0 - eps) * cd * rho * std::pow(eps, 1.0 - chi) * u * u / d;
+  const double ergun = 150.0 * mu * std::pow(1.0 - eps, 2) * speed / (std::pow(eps, 3) * d * d) +
+                       1.75 * rho * (1.0 - eps) * speed * speed / (std::pow(eps, 3) * d);
+  const double gradient = bed_gradient(s);
+  std::printf("fixed bed: %.6g Pa/m, Di Felice %.6g (ratio %.5f), Ergun %.6g (ratio %.5f)\n", gradient,
+              di_felice, gradient / di_felice, ergun, gradient / ergun);
+  EXPECT_NEAR(gradient / di_felice, 1.0, 0.03) << gradient << " Pa/m against " << di_felice;
+  EXPECT_NEAR(gradient / ergun, 1.0, 0.20) << gradient << " Pa/m against Ergun " << ergun;
+  // Inside the bed the interstitial speed is U / eps.
+  EXPECT_NEAR(s.velocity[cell_at(s, 0, 0, 5)].z / u, 1.0, 1e-6);
+}
+
+// Gidaspow's Ergun branch gives Ergun's pressure drop.
+TEST(UniformGrid, FixedBedWithGidaspowGivesErgun) {
+  const double speed = 0.005, eps = 1.0 - Bed::kSolid, d = Bed::kDiameter, rho = 1000.0, mu = 1e-3;
+  Bed bed;
+  ScriptRunner runner;
+  runner.run(bed.script("A", "gidaspow", speed, 300));
+  const double ergun = 150.0 * mu * std::pow(1.0 - eps, 2) * speed / (std::pow(eps, 3) * d * d) +
+                       1.75 * rho * (1.0 - eps) * speed * speed / (std::pow(eps, 3) * d);
+  EXPECT_NEAR(bed_gradient(snapshot_of(runner)) / ergun, 1.0, 0.01);
+}
+
+// A uniform bed must give the same pressure drop under both models (B: drag / alpha, no
+// pressure-gradient force on the particles). The bed's first and last cells are not uniform
+// (grains spill across their outer faces), and the particles beside them see an interpolated
+// alpha: that leaves a difference of 1.6e-4 in the gradient two cells inside.
+TEST(UniformGrid, ModelsAAndBAgreeOnAUniformBed) {
+  Bed bed;
+  ScriptRunner a, b;
+  a.run(bed.script("A", "difelice", 0.005, 300));
+  b.run(bed.script("B", "difelice", 0.005, 300));
+  EXPECT_NEAR(bed_gradient(snapshot_of(b)) / bed_gradient(snapshot_of(a)), 1.0, 5e-4);
+}
+
+// Void fraction of the lattice: exactly 1 - 0.55 in the cells inside the bed, 1 outside, and
+// the solid volume summed over the cells equals the particles' volume.
+TEST(UniformGrid, VoidFractionOfAKnownPacking) {
+  Bed bed;
+  ScriptRunner runner;
+  runner.run(bed.script("A", "difelice", 0.005, 10));
+  const FluidSnapshot s = snapshot_of(runner);
+  for (int k = 4; k <= 7; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(s.void_fraction[cell_at(s, i, j, k)], 0.45, 1e-12) << k;
+  for (int k : {0, 1, 10, 11}) EXPECT_EQ(s.void_fraction[cell_at(s, 0, 0, k)], 1.0) << k;
+  double solid = 0.0;
+  for (double alpha : s.void_fraction) solid += (1.0 - alpha) * std::pow(s.cell, 3);
+  const double volume = bed.particles * kPi * std::pow(Bed::kDiameter, 3) / 6.0;
+  EXPECT_NEAR(solid / volume, 1.0, 1e-12);
+}
+
+// `void_fraction centre`: a particle at a cell centre takes V / V_cell from that cell alone.
+TEST(UniformGrid, CentreVoidFractionPutsTheVolumeInOneCell) {
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary f f f\nregion box block 0 0.006 0 0.006 0 0.006\ncreate_box 1 box\n"
+      "create_particles 1 single 0.0031 0.0029 0.003 diameter constant 0.001 density 2650\nfix glue all "
+      "freeze\n"
+      "timestep 1e-5\nthermo 0\nfluid_grid uniform cell 0.002\nfix cfd all fluid/couple void_fraction "
+      "centre\nrun 10\n");
+  const FluidSnapshot s = snapshot_of(runner);
+  const double share = kPi * 1e-9 / 6.0 / 8e-9;
+  for (std::size_t at = 0; at < s.void_fraction.size(); ++at)
+    EXPECT_NEAR(s.void_fraction[at], at == cell_at(s, 1, 1, 1) ? 1.0 - share : 1.0, 1e-14);
+}
+
+// The pressure solver reports failure with the step and the residual.
+TEST(UniformGrid, UnconvergedPressureSolveIsAnErrorNamingTheStep) {
+  Bed bed;
+  ScriptRunner runner;
+  const std::string script = bed.script("A", "difelice", 0.005, 20);
+  std::string tight = script;
+  tight.replace(tight.find("model A"), 7, "model A tolerance 1e-15 max_iterations 1");
+  const std::string error = runner.error_of(tight);
+  EXPECT_THAT(error, HasSubstr("pressure solver did not converge at step 10"));
+  EXPECT_THAT(error, HasSubstr("residual"));
+}
+
+}  // namespace
+}  // namespace talus
