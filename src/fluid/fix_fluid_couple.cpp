@@ -204,7 +204,7 @@ class FixFluidCouple : public Fix {
     members.clear();
     particles.clear();
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!(p.mask[i] & group_bit())) continue;
+      if (!(p.mask[i] & group_bit()) || !fluid.contains(p.x[i])) continue;
       members.push_back(i);
       particles.push_back({p.x[i], p.v[i], 2.0 * p.radius[i]});
     }
@@ -264,7 +264,8 @@ class FixFluidCouple : public Fix {
     }
     owner_index_ = p.id;
     owner_.clear();
-    for (std::size_t i : members) owner_.push_back(p.id[i]);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.mask[i] & group_bit()) owner_.push_back(p.id[i]);
   }
 
   Interpreter& in_;

@@ -92,6 +92,9 @@ class FluidGrid {
   virtual void setup(const Domain& domain, const Vec3& gravity) = 0;
   /// The smallest cell edge (m).
   [[nodiscard]] virtual double min_cell() const = 0;
+  /// True when the grid covers the point (particles whose centre it does not cover are not
+  /// coupled: no volume, no fluid force).
+  [[nodiscard]] virtual bool contains(const Vec3& x) const = 0;
   /// The number of cells.
   [[nodiscard]] virtual std::size_t cell_count() const = 0;
 

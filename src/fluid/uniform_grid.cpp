@@ -76,10 +76,27 @@ class UniformGrid final : public FluidGrid {
  public:
   explicit UniformGrid(FluidGridContext& c) {
     const Domain& domain = c.sim.domain;
+    lo_ = domain.lo;
+    hi_ = domain.hi;
+    std::string region_id;
     while (!c.args.done()) {
       const std::string key = c.args.word("fluid_grid keyword");
       if (key == "cell") {
         settings_.cell = c.args.positive("cell size");
+      } else if (key == "region") {
+        region_id = c.args.word("region ID");
+        const auto region = c.sim.regions.find(region_id);
+        if (region == c.sim.regions.end())
+          throw ScriptError("fluid_grid: no region with ID '" + region_id + "'");
+        // The grid covers the region's bounding box, clipped to the box.
+        const Bounds bounds = region->second->bounds();
+        for (int d = 0; d < 3; ++d) {
+          lo_[d] = std::max(bounds.lo[d], domain.lo[d]);
+          hi_[d] = std::min(bounds.hi[d], domain.hi[d]);
+          if (!(hi_[d] > lo_[d]))
+            throw ScriptError("fluid_grid: region " + region_id + " does not overlap the box in " +
+                              std::string(1, "xyz"[d]));
+        }
       } else if (key == "density") {
         settings_.density = c.args.positive("fluid density");
       } else if (key == "viscosity") {
@@ -92,17 +109,20 @@ class UniformGrid final : public FluidGrid {
         settings_.max_iterations = static_cast<int>(c.args.integer_at_least("max_iterations", 1));
       } else {
         throw ScriptError("unknown fluid_grid uniform keyword '" + key +
-                          "' (known: cell, density, viscosity, model, tolerance, max_iterations)");
+                          "' (known: cell, region, density, viscosity, model, tolerance, max_iterations)");
       }
     }
     if (settings_.cell <= 0.0) throw ScriptError("fluid_grid uniform needs 'cell SIZE' (the paper uses 2 d)");
+    const std::string extent =
+        region_id.empty() ? "the box" : "region " + region_id + " (clipped to the box)";
     for (int d = 0; d < 3; ++d) {
-      const double cells = domain.length(d) / settings_.cell;
+      const double length = hi_[d] - lo_[d];
+      const double cells = length / settings_.cell;
       const double whole = std::round(cells);
       if (whole < 1.0 || std::abs(cells - whole) > 1e-6 * cells) {
-        const double suggestion = domain.length(d) / std::max(1.0, whole);
-        throw ScriptError("fluid_grid: the box length in " + std::string(1, "xyz"[d]) + " (" +
-                          format_number("%g", domain.length(d)) + " m) is not a whole number of cells of " +
+        const double suggestion = length / std::max(1.0, whole);
+        throw ScriptError("fluid_grid: the length of " + extent + " in " + std::string(1, "xyz"[d]) + " (" +
+                          format_number("%g", length) + " m) is not a whole number of cells of " +
                           format_number("%g", settings_.cell) + " m (" + format_number("%.4g", cells) +
                           " cells); cell " + format_number("%.6g", suggestion) + " would fit");
       }
@@ -115,9 +135,12 @@ class UniformGrid final : public FluidGrid {
     for (int d = 0; d < 3; ++d) {
       const FaceKind kind = domain.periodic[d] ? FaceKind::Periodic : FaceKind::Wall;
       faces_[2 * d].kind = faces_[2 * d + 1].kind = kind;
+      if (domain.periodic[d] && (std::abs(lo_[d] - domain.lo[d]) > 1e-9 * domain.length(d) ||
+                                 std::abs(hi_[d] - domain.hi[d]) > 1e-9 * domain.length(d)))
+        throw ScriptError("fluid_grid: " + extent + " must span the box along the periodic direction " +
+                          std::string(1, "xyz"[d]));
     }
     h_ = settings_.cell;
-    lo_ = domain.lo;
     for (int c = 0; c < 3; ++c) {
       for (int d = 0; d < 3; ++d) dims_[c][d] = n_[d] + (c == d ? 1 : 0) + 2 * kGhost;
       const std::size_t size = static_cast<std::size_t>(dims_[c][0]) * dims_[c][1] * dims_[c][2];
@@ -131,15 +154,20 @@ class UniformGrid final : public FluidGrid {
   }
 
   const char* style() const override { return "uniform"; }
+  bool contains(const Vec3& x) const override {
+    for (int d = 0; d < 3; ++d)
+      if (faces_[2 * d].kind != FaceKind::Periodic && (x[d] < lo_[d] || x[d] >= hi_[d])) return false;
+    return true;
+  }
   double min_cell() const override { return h_; }
   std::size_t cell_count() const override { return cells(); }
 
   void setup(const Domain& domain, const Vec3& gravity) override {
     for (int d = 0; d < 3; ++d) {
       const double length = n_[d] * h_;
-      if (std::abs(domain.length(d) - length) > 1e-6 * length ||
-          std::abs(domain.lo[d] - lo_[d]) > 1e-9 * length)
-        throw ScriptError("the fluid grid no longer matches the box in " + std::string(1, "xyz"[d]) +
+      if (lo_[d] < domain.lo[d] - 1e-9 * length || hi_[d] > domain.hi[d] + 1e-9 * length ||
+          (domain.periodic[d] && std::abs(domain.length(d) - length) > 1e-6 * length))
+        throw ScriptError("the fluid grid no longer fits the box in " + std::string(1, "xyz"[d]) +
                           " (define fluid_grid after the box is final)");
       const bool lo = faces_[2 * d].kind == FaceKind::Periodic,
                  hi = faces_[2 * d + 1].kind == FaceKind::Periodic;
@@ -168,7 +196,7 @@ class UniformGrid final : public FluidGrid {
       else
         gravity_hydrostatic_[d] = gravity[d];
       // The hydrostatic pressure counts from the highest side of the box against gravity.
-      top_[d] = gravity[d] < 0.0 ? domain.hi[d] : domain.lo[d];
+      top_[d] = gravity[d] < 0.0 ? hi_[d] : lo_[d];
     }
     std::array<std::array<PressureEnd, 2>, 3> ends{};
     for (int d = 0; d < 3; ++d)
@@ -181,6 +209,7 @@ class UniformGrid final : public FluidGrid {
     if (!fft_ || ends != ends_) {
       fft_ = std::make_unique<PoissonFft>(n_, h_, ends);
       ends_ = ends;
+      slot_face_.clear();  // the pressure stencil follows the face conditions
     }
     set_boundary_faces(u_);
     fill_ghosts(u_);
@@ -304,11 +333,7 @@ class UniformGrid final : public FluidGrid {
       });
     }
     report.cfl = max_speed * dt / h_;
-    // The void fraction on every face, once per step.
-    for (int c = 0; c < 3; ++c)
-      for_all_faces(c, [&](int i, int j, int k) {
-        alpha_face_[c][index(c, i, j, k)] = face_alpha(alpha_next_, c, {i, j, k});
-      });
+    set_face_void_fractions();
     const double inv_2h = 1.0 / (2.0 * h_), inv_h2 = 1.0 / (h_ * h_);
     for (int c = 0; c < 3; ++c) {
       const std::vector<double>& u = u_[c];
@@ -398,25 +423,39 @@ class UniformGrid final : public FluidGrid {
         }
     solve_pressure(rhs, report, step);
     // Corrector: u = u* - c grad p' on the unknown faces.
+    bool finite = true;
     for (int c = 0; c < 3; ++c) {
+      const std::size_t cell_step = c == 0   ? 1
+                                    : c == 1 ? static_cast<std::size_t>(n_[0])
+                                             : cells() / static_cast<std::size_t>(n_[2]);
+      const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
       for_unknown_faces(c, [&](int i, int j, int k) {
         const std::size_t at = index(c, i, j, k);
         const std::array<int, 3> ijk{i, j, k};
-        const double gradient = face_pressure_gradient(c, ijk);
+        const int along = ijk[c] - kGhost;  // face number along c: between cells along-1 and along
+        double gradient = 0.0;
+        if (along > 0 && along < n_[c]) {
+          const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
+          gradient = (p_[above] - p_[above - cell_step]) / h_;
+        } else if (periodic) {
+          const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
+          gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) / h_;
+        } else {
+          gradient = face_pressure_gradient(c, ijk);
+        }
         pressure_gradient_[c][at] = gradient;
-        u_[c][at] = star_[c][at] - coefficient_[c][at] / alpha_face_[c][at] * gradient;
+        const double value = star_[c][at] - coefficient_[c][at] / alpha_face_[c][at] * gradient;
+        u_[c][at] = value;
+        finite = finite && std::isfinite(value);
       });
     }
+    if (!finite)
+      throw ScriptError("the fluid velocity is not finite at step " + std::to_string(step) +
+                        " (the fluid time step is too large for the grid and flow)");
     set_boundary_faces(u_);
     fill_ghosts(u_);
     update_kinetic_energy();
     alpha_ = alpha_next_;
-    for (int c = 0; c < 3; ++c)
-      for_unknown_faces(c, [&](int i, int j, int k) {
-        if (!std::isfinite(u_[c][index(c, i, j, k)]))
-          throw ScriptError("the fluid velocity is not finite at step " + std::to_string(step) +
-                            " (the fluid time step is too large for the grid and flow)");
-      });
     return report;
   }
 
@@ -627,6 +666,41 @@ class UniformGrid final : public FluidGrid {
         for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
   }
 
+  /// alpha_face_ from alpha_next_ on every face (face_alpha, by rows).
+  void set_face_void_fractions() {
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t cell_step = c == 0   ? 1
+                                    : c == 1 ? static_cast<std::size_t>(n_[0])
+                                             : cells() / static_cast<std::size_t>(n_[2]);
+      const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
+      const std::size_t face_step = strides(c)[c];
+      std::vector<double>& out = alpha_face_[c];
+      const std::vector<double>& alpha = alpha_next_;
+      for (int k = 0; k < n_[2]; ++k)
+        for (int j = 0; j < n_[1]; ++j) {
+          const std::size_t row_cell = cell_index({0, j, k}),
+                            row_face = index(c, kGhost, j + kGhost, k + kGhost);
+          for (int i = 0; i < n_[0]; ++i) {
+            const std::array<int, 3> cell{i, j, k};
+            const std::size_t at = row_cell + static_cast<std::size_t>(i),
+                              face = row_face + static_cast<std::size_t>(i);
+            // The lo face of this cell along c.
+            if (cell[c] > 0)
+              out[face] = 0.5 * (alpha[at - cell_step] + alpha[at]);
+            else
+              out[face] =
+                  periodic ? 0.5 * (alpha[at + (static_cast<std::size_t>(n_[c]) - 1) * cell_step] + alpha[at])
+                           : alpha[at];
+            // The hi boundary face.
+            if (cell[c] == n_[c] - 1)
+              out[face + face_step] =
+                  periodic ? 0.5 * (alpha[at] + alpha[at - (static_cast<std::size_t>(n_[c]) - 1) * cell_step])
+                           : alpha[at];
+          }
+        }
+    }
+  }
+
   /// The void fraction on a face of component c: the mean of the two cells beside it (the one
   /// inside at a fixed boundary, the wrapped one at a periodic boundary).
   [[nodiscard]] double face_alpha(const std::vector<double>& alpha, int c,
@@ -649,7 +723,7 @@ class UniformGrid final : public FluidGrid {
   [[nodiscard]] double outflow_pressure(int face_index, const std::array<int, 3>& cell) const {
     const int d = face_index / 2;
     Vec3 centre{lo_.x + (cell[0] + 0.5) * h_, lo_.y + (cell[1] + 0.5) * h_, lo_.z + (cell[2] + 0.5) * h_};
-    centre[d] = face_index % 2 == 0 ? lo_[d] : lo_[d] + n_[d] * h_;
+    centre[d] = face_index % 2 == 0 ? lo_[d] : hi_[d];
     return faces_[static_cast<std::size_t>(face_index)].pressure -
            settings_.density * dot(gravity_hydrostatic_, centre - top_);
   }
@@ -672,38 +746,49 @@ class UniformGrid final : public FluidGrid {
   /// cell across a periodic face) and the diagonal (which counts 2 beta at an outflow face).
   void build_operator() {
     const std::size_t n = cells();
-    neighbour_.resize(6 * n);
-    weight_.resize(6 * n);
-    diagonal_.resize(n);
     const double inv_h2 = 1.0 / (h_ * h_);
-    for (int k = 0; k < n_[2]; ++k)
-      for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0; i < n_[0]; ++i) {
-          const std::array<int, 3> cell{i, j, k};
-          const std::size_t at = cell_index(cell);
-          double diagonal = 0.0;
-          for (int d = 0; d < 3; ++d)
-            for (int s = 0; s < 2; ++s) {
-              const std::size_t slot = 6 * at + static_cast<std::size_t>(2 * d + s);
-              std::array<int, 3> face{i + kGhost, j + kGhost, k + kGhost};
-              face[d] += s;
-              const double beta = coefficient_[d][index(d, face[0], face[1], face[2])] * inv_h2;
-              std::array<int, 3> other = cell;
-              other[d] += s == 0 ? -1 : 1;
-              neighbour_[slot] = static_cast<std::uint32_t>(at);
-              weight_[slot] = 0.0;
-              if (other[d] < 0 || other[d] >= n_[d]) {
-                const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
-                if (kind == FaceKind::Outflow) diagonal += 2.0 * beta;
-                if (kind != FaceKind::Periodic) continue;
-                other[d] = (other[d] + n_[d]) % n_[d];
+    if (slot_face_.size() != 6 * n) {
+      // The neighbours and the faces between, fixed for the grid and its face conditions.
+      neighbour_.assign(6 * n, 0);
+      slot_face_.assign(6 * n, 0);
+      slot_kind_.assign(6 * n, 0);
+      for (int k = 0; k < n_[2]; ++k)
+        for (int j = 0; j < n_[1]; ++j)
+          for (int i = 0; i < n_[0]; ++i) {
+            const std::array<int, 3> cell{i, j, k};
+            const std::size_t at = cell_index(cell);
+            for (int d = 0; d < 3; ++d)
+              for (int s = 0; s < 2; ++s) {
+                const std::size_t slot = 6 * at + static_cast<std::size_t>(2 * d + s);
+                std::array<int, 3> face{i + kGhost, j + kGhost, k + kGhost};
+                face[d] += s;
+                slot_face_[slot] = static_cast<std::uint32_t>(index(d, face[0], face[1], face[2]));
+                std::array<int, 3> other = cell;
+                other[d] += s == 0 ? -1 : 1;
+                neighbour_[slot] = static_cast<std::uint32_t>(at);
+                if (other[d] < 0 || other[d] >= n_[d]) {
+                  const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
+                  if (kind == FaceKind::Outflow) slot_kind_[slot] = 2;
+                  if (kind != FaceKind::Periodic) continue;
+                  other[d] = (other[d] + n_[d]) % n_[d];
+                }
+                neighbour_[slot] = static_cast<std::uint32_t>(cell_index(other));
+                slot_kind_[slot] = 1;
               }
-              neighbour_[slot] = static_cast<std::uint32_t>(cell_index(other));
-              weight_[slot] = beta;
-              diagonal += beta;
-            }
-          diagonal_[at] = diagonal;
-        }
+          }
+      weight_.assign(6 * n, 0.0);
+      diagonal_.assign(n, 0.0);
+    }
+    for (std::size_t at = 0; at < n; ++at) {
+      double diagonal = 0.0;
+      for (std::size_t m = 6 * at; m < 6 * at + 6; ++m) {
+        const double beta = coefficient_[m % 6 / 2][slot_face_[m]] * inv_h2;
+        const bool neighbour = slot_kind_[m] == 1;
+        weight_[m] = neighbour ? beta : 0.0;
+        diagonal += neighbour ? beta : (slot_kind_[m] == 2 ? 2.0 * beta : 0.0);
+      }
+      diagonal_[at] = diagonal;
+    }
   }
 
   /// y = -div(beta grad x) by the stencil of build_operator.
@@ -975,7 +1060,7 @@ class UniformGrid final : public FluidGrid {
 
   std::array<int, 3> n_{};
   double h_ = 0.0;
-  Vec3 lo_;
+  Vec3 lo_, hi_;  ///< the grid's corners (the box, or a region's bounding box within it)
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
   /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, grad p', mu lap u,
@@ -987,7 +1072,8 @@ class UniformGrid final : public FluidGrid {
   std::unique_ptr<PoissonFft> fft_;
   std::array<std::array<PressureEnd, 2>, 3> ends_{};
   /// The pressure operator's stencil (build_operator) and the solver's work vectors.
-  std::vector<std::uint32_t> neighbour_;
+  std::vector<std::uint32_t> neighbour_, slot_face_;  ///< per cell and face: neighbour, face index
+  std::vector<std::uint8_t> slot_kind_;               ///< 0 none (wall), 1 neighbour, 2 outflow
   std::vector<double> weight_, diagonal_;
   std::array<std::vector<double>, 6> scratch_;
   Vec3 kinetic_energy_;

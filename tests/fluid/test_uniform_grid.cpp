@@ -210,6 +210,36 @@ TEST(UniformGrid, CentreVoidFractionPutsTheVolumeInOneCell) {
     EXPECT_NEAR(s.void_fraction[at], at == cell_at(s, 1, 1, 1) ? 1.0 - share : 1.0, 1e-14);
 }
 
+// A grid over a region: water fills the lower half of the box only. Its hydrostatic pressure
+// counts from the top of the water, and a grain above the water falls freely (no fluid force)
+// until it enters it.
+TEST(UniformGrid, GridOverARegionCoversPartOfTheBox) {
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary p p f\nregion box block 0 0.008 0 0.008 0 0.02\ncreate_box 1 box\n"
+      "create_particles 1 single 0.004 0.004 0.018 diameter constant 0.001 density 2650\n"
+      "fix g all gravity 9.81 vector 0 0 -1\nfix move all nve/sphere\ntimestep 1e-5\nthermo 0\n"
+      "region water block INF INF INF INF 0 0.01\nfluid_grid uniform cell 0.002 region water\n"
+      "fluid_boundary zhi slip\nfix cfd all fluid/couple every 10\nrun 100\n");
+  const FluidSnapshot s = snapshot_of(runner);
+  EXPECT_EQ(s.cells[2], 5);
+  EXPECT_NEAR(s.pressure[cell_at(s, 0, 0, 4)], 1000.0 * 9.81 * 0.001, 1e-9);
+  EXPECT_NEAR(s.pressure[cell_at(s, 0, 0, 0)], 1000.0 * 9.81 * 0.009, 1e-9);
+  Simulation& sim = runner.interpreter().simulation();
+  EXPECT_NEAR(sim.particles.v[0].z, -9.81 * 1e-3, 1e-12);
+  EXPECT_EQ(runner.interpreter().evaluator().evaluate("f_cfd[13]"), 0.0);
+  // 0.06 s later it is in the water, slowed by drag and buoyancy: below free fall.
+  runner.run("run 6000\n");
+  EXPECT_LT(sim.particles.x[0].z, 0.0095);
+  EXPECT_GT(sim.particles.v[0].z, -9.81 * 0.061);
+  EXPECT_GT(runner.interpreter().evaluator().evaluate("f_cfd[13]"), 0.0);
+  EXPECT_THAT(
+      ScriptRunner().error_of("atom_style sphere\nboundary p p f\nregion box block 0 0.008 0 0.008 0 0.02\n"
+                              "create_box 1 box\nregion half block 0 0.004 INF INF INF INF\n"
+                              "fluid_grid uniform cell 0.002 region half\n"),
+      HasSubstr("must span the box along the periodic direction x"));
+}
+
 // The pressure solver reports failure with the step and the residual.
 TEST(UniformGrid, UnconvergedPressureSolveIsAnErrorNamingTheStep) {
   Bed bed;
