@@ -32,6 +32,9 @@ class FixFluidCouple : public Fix {
  public:
   explicit FixFluidCouple(FixContext& c) : Fix(c.id, c.group, c.group_bit), in_(c.interpreter) {
     if (!c.sim.fluid) throw ScriptError("fix fluid/couple needs a fluid: define fluid_grid first");
+    for (const auto& fix : c.sim.fixes)
+      if (std::string(fix->style()) == "fluid/couple" && fix->id() != c.id)
+        throw ScriptError("fix " + fix->id() + " already couples the fluid (one fix fluid/couple at a time)");
     while (!c.args.done()) {
       const std::string key = c.args.word("fluid/couple keyword");
       if (key == "every") {
@@ -87,12 +90,20 @@ class FixFluidCouple : public Fix {
       throw ScriptError("fix fluid/couple: the fluid time step (" + format_number("%g", fluid_dt) +
                         " s = every x timestep) exceeds the explicit viscous limit h^2/(6 nu) = " +
                         format_number("%g", cell * cell / (6.0 * nu)) + " s");
-    if (last_fluid_step_ < 0) last_fluid_step_ = sim.step;
+    if (last_fluid_step_ < 0) {
+      last_fluid_step_ = sim.step;
+      last_fluid_time_ = sim.time;
+    }
     // Forces for the particles present now, unless they are those the forces were made for.
     std::vector<std::int64_t> ids;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.mask[i] & group_bit()) ids.push_back(p.id[i]);
-    if (ids != owner_ || force_.size() != p.size()) couple(sim, false);
+    if (ids != owner_ || owner_index_ != p.id) {
+      couple(sim, false);
+      // The particles changed since the last fluid step: their void fraction is the fluid's
+      // now (a d alpha/dt across the change would be a spurious pressure source).
+      fluid.accept_void_fraction();
+    }
   }
 
   void post_force(Simulation& sim) override {
@@ -165,10 +176,14 @@ class FixFluidCouple : public Fix {
     StateWriter out;
     out.put_string(sim.fluid->save_state());
     out.put(last_fluid_step_);
+    out.put(last_fluid_time_);
     out.put_vector(force_);
     out.put_vector(owner_index_);
     out.put_vector(owner_);
-    out.put(last_);
+    out.put(static_cast<std::int64_t>(last_.iterations));
+    out.put(last_.residual);
+    out.put(last_.clamped_cells);
+    out.put(last_.cfl);
     out.put(clamped_);
     out.put(drag_on_particles_);
     out.put(drag_on_fluid_);
@@ -180,10 +195,14 @@ class FixFluidCouple : public Fix {
     StateReader in(bytes, "fix " + id() + " fluid/couple state");
     sim.fluid->restore_state(in.get_string());
     last_fluid_step_ = in.get<long long>();
+    last_fluid_time_ = in.get<double>();
     force_ = in.get_vector<Vec3>();
     owner_index_ = in.get_vector<std::int64_t>();
     owner_ = in.get_vector<std::int64_t>();
-    last_ = in.get<FluidStepReport>();
+    last_.iterations = static_cast<int>(in.get<std::int64_t>());
+    last_.residual = in.get<double>();
+    last_.clamped_cells = in.get<long long>();
+    last_.cfl = in.get<double>();
     clamped_ = in.get<long long>();
     drag_on_particles_ = in.get<Vec3>();
     drag_on_fluid_ = in.get<Vec3>();
@@ -226,9 +245,10 @@ class FixFluidCouple : public Fix {
     drag_coefficients();
     if (advance) {
       fluid.set_exchange(particles, beta);
-      const double dt = static_cast<double>(sim.step - last_fluid_step_) * sim.dt;
+      const double dt = sim.time - last_fluid_time_;
       last_ = fluid.advance(dt, sim.step);
       last_fluid_step_ = sim.step;
+      last_fluid_time_ = sim.time;
       ++fluid_steps_;
       iterations_ += last_.iterations;
       max_iterations_ = std::max<long long>(max_iterations_, last_.iterations);
@@ -279,6 +299,7 @@ class FixFluidCouple : public Fix {
   std::vector<std::int64_t> owner_index_;  ///< ids in force_'s order
   std::vector<std::int64_t> owner_;        ///< ids of the group's particles the forces were made for
   long long last_fluid_step_ = -1;         ///< step of the fluid state
+  double last_fluid_time_ = 0.0;           ///< simulated time of the fluid state
   FluidStepReport last_;
   long long clamped_ = 0;
   Vec3 drag_on_particles_, drag_on_fluid_, total_on_particles_;

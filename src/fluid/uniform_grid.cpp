@@ -106,7 +106,7 @@ class UniformGrid final : public FluidGrid {
       } else if (key == "tolerance") {
         settings_.tolerance = c.args.number_in("pressure tolerance", 1e-15, 0.1);
       } else if (key == "max_iterations") {
-        settings_.max_iterations = static_cast<int>(c.args.integer_at_least("max_iterations", 1));
+        settings_.max_iterations = static_cast<int>(c.args.number_in("max_iterations", 1, 1e6));
       } else {
         throw ScriptError("unknown fluid_grid uniform keyword '" + key +
                           "' (known: cell, region, density, viscosity, model, tolerance, max_iterations)");
@@ -720,12 +720,10 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// The modified outflow pressure p' on face `face_index` beside `cell`.
-  [[nodiscard]] double outflow_pressure(int face_index, const std::array<int, 3>& cell) const {
-    const int d = face_index / 2;
-    Vec3 centre{lo_.x + (cell[0] + 0.5) * h_, lo_.y + (cell[1] + 0.5) * h_, lo_.z + (cell[2] + 0.5) * h_};
-    centre[d] = face_index % 2 == 0 ? lo_[d] : hi_[d];
-    return faces_[static_cast<std::size_t>(face_index)].pressure -
-           settings_.density * dot(gravity_hydrostatic_, centre - top_);
+  /// P is the pressure at the level of the grid's top; down the face it grows hydrostatically,
+  /// so p' is P all over the face (a face parallel to gravity is in equilibrium with still water).
+  [[nodiscard]] double outflow_pressure(int face_index, const std::array<int, 3>& /*cell*/) const {
+    return faces_[static_cast<std::size_t>(face_index)].pressure;
   }
 
   /// d p'/dx_c on an unknown face of component c (outflow faces: against the fixed value).
@@ -1008,7 +1006,11 @@ class UniformGrid final : public FluidGrid {
     ParticleStencils out;
     for (int d = 0; d < 3; ++d) {
       const double position = (x[d] - lo_[d]) / h_ + kGhost;
-      const auto [first, last] = unknown_range(d);
+      // Interior faces only: an outflow face takes its velocity from its neighbour and no
+      // exchange, so no drag may be spread onto it.
+      const bool periodic = faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic;
+      const int first = periodic ? kGhost : kGhost + 1,
+                last = periodic ? kGhost + n_[d] - 1 : kGhost + n_[d] - 1;
       out.face[d] = axis_stencil(d, position, first, last);
       out.centre[d] = axis_stencil(d, position - 0.5, kGhost, kGhost + n_[d] - 1);
     }

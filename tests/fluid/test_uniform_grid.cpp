@@ -29,7 +29,7 @@ std::size_t cell_at(const FluidSnapshot& s, int i, int j, int k) {
 
 // A closed tank of water under gravity, with a frozen heap of grains on its floor: the fluid
 // stays at rest and its pressure is rho g (H - z), under both models.
-void check_hydrostatic(const std::string& model) {
+void check_hydrostatic(const std::string& model, const std::string& faces = "") {
   ScriptRunner runner;
   runner.run(
       "atom_style sphere\nboundary f f f\nregion box block 0 0.008 0 0.008 0 0.02\ncreate_box 1 box\n"
@@ -37,9 +37,7 @@ void check_hydrostatic(const std::string& model) {
       "create_particles 1 random 60 4 heap diameter constant 0.001 density 2650\n"
       "fix glue all freeze\nfix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n"
       "fluid_grid uniform cell 0.002 density 1000 viscosity 1e-3 model " +
-      model +
-      "\n"
-      "fix cfd all fluid/couple every 10\nrun 200\n");
+      model + "\n" + faces + "fix cfd all fluid/couple every 10\nrun 200\n");
   const FluidSnapshot s = snapshot_of(runner);
   double fastest = 0.0, worst = 0.0;
   for (int k = 0; k < s.cells[2]; ++k)
@@ -64,6 +62,10 @@ TEST(UniformGrid, HydrostaticRestUnderModelA) {
 }
 TEST(UniformGrid, HydrostaticRestUnderModelB) {
   check_hydrostatic("B");
+}
+// An open side (outflow at 0 Pa at the level of the top, hydrostatic below) keeps the tank at rest.
+TEST(UniformGrid, HydrostaticRestWithAnOpenSide) {
+  check_hydrostatic("A", "fluid_boundary xhi outflow 0\n");
 }
 
 // Walls at z = 0 and H = 16 cells, gravity g along the periodic x: u(z) = g z (H - z) / (2 nu).
