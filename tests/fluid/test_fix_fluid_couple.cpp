@@ -144,6 +144,22 @@ TEST(FixFluidCouple, RestartAndThreadCountGiveTheSameBits) {
   EXPECT_LT(value_of(whole, "xcm(all,z)"), 0.015);
 }
 
+// Grains deleted between runs change the void fraction at once: the next run takes the new void
+// fraction as the fluid's, not as a displacement rate, so still water stays still.
+TEST(FixFluidCouple, ParticlesRemovedBetweenRunsLeaveStillWaterStill) {
+  ScriptRunner runner;
+  runner.run(
+      kTank +
+      "region heap block 0.002 0.014 0.002 0.014 0.0005 0.01\n"
+      "create_particles 1 random 100 3 heap diameter constant 0.001 density 2650\nfix glue all freeze\n"
+      "fluid_grid uniform cell 0.002\nfix cfd all fluid/couple every 10\nrun 100\n"
+      "region half block 0 0.008 INF INF INF INF\ndelete_particles region half\nrun 100\n");
+  double fastest = 0.0;
+  for (const Vec3& u : runner.interpreter().simulation().fluid->snapshot().velocity)
+    fastest = std::max(fastest, norm(u));
+  EXPECT_LT(fastest, 1e-9);
+}
+
 TEST(FixFluidCouple, ErrorsNameTheProblem) {
   const std::string box =
       "atom_style sphere\nboundary p f f\nregion box block 0 0.01 0 0.01 0 0.02\ncreate_box 1 box\n";
