@@ -387,9 +387,8 @@ class UniformGrid final : public FluidGrid {
           std::array<int, 3> inner{i, j, k};
           inner[d] += s == 0 ? 1 : -1;
           star_[d][index(d, i, j, k)] = star_[d][index(d, inner[0], inner[1], inner[2])];
-          const std::array<int, 3> ijk{i, j, k};
-          coefficient_[d][index(d, i, j, k)] = face_alpha(alpha_next_, d, ijk) * dt / rho *
-                                               (model_a ? 1.0 : 1.0 / face_alpha(alpha_next_, d, ijk));
+          const double alpha = alpha_face_[d][index(d, i, j, k)];
+          coefficient_[d][index(d, i, j, k)] = alpha * dt / rho * (model_a ? 1.0 : 1.0 / alpha);
         });
       }
     // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across).
@@ -639,16 +638,6 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  /// Calls f(i, j, k) for every face of component c, boundary faces included.
-  template <class F>
-  void for_all_faces(int c, F&& f) const {
-    std::array<int, 3> last{};
-    for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - (d == c ? 0 : 1);
-    for (int k = kGhost; k <= last[2]; ++k)
-      for (int j = kGhost; j <= last[1]; ++j)
-        for (int i = kGhost; i <= last[0]; ++i) f(i, j, k);
-  }
-
   /// Index steps along x, y, z in the padded array of component c.
   [[nodiscard]] std::array<std::size_t, 3> strides(int c) const {
     return {1, static_cast<std::size_t>(dims_[c][0]),
@@ -699,24 +688,6 @@ class UniformGrid final : public FluidGrid {
           }
         }
     }
-  }
-
-  /// The void fraction on a face of component c: the mean of the two cells beside it (the one
-  /// inside at a fixed boundary, the wrapped one at a periodic boundary).
-  [[nodiscard]] double face_alpha(const std::vector<double>& alpha, int c,
-                                  const std::array<int, 3>& face) const {
-    std::array<int, 3> below{face[0] - kGhost, face[1] - kGhost, face[2] - kGhost}, above = below;
-    below[c] -= 1;
-    const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
-    if (below[c] < 0) {
-      if (!periodic) return alpha[cell_index(above)];
-      below[c] += n_[c];
-    }
-    if (above[c] >= n_[c]) {
-      if (!periodic) return alpha[cell_index(below)];
-      above[c] -= n_[c];
-    }
-    return 0.5 * (alpha[cell_index(below)] + alpha[cell_index(above)]);
   }
 
   /// The modified outflow pressure p' on face `face_index` beside `cell`.
@@ -958,18 +929,7 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  /// Interpolation nodes of component c for a point: trilinear between the nearest unknown
-  /// nodes; beyond the last unknown node of a fixed direction the nearest one takes all the
-  /// weight, across a periodic direction the nodes wrap. The same weights spread the drag
-  /// reaction, which makes the exchange conserve momentum.
-  [[nodiscard]] std::array<AxisStencil, 3> face_stencil(int c, const Vec3& x) const {
-    const ParticleStencils both = particle_stencils(x);
-    std::array<AxisStencil, 3> stencil{};
-    for (int d = 0; d < 3; ++d) stencil[d] = d == c ? both.face[d] : both.centre[d];
-    return stencil;
-  }
-
-  /// One direction of face_stencil: nodes first..last (padded), wrapping when periodic.
+  /// One direction of a stencil: nodes first..last (padded), wrapping when periodic.
   [[nodiscard]] AxisStencil axis_stencil(int d, double position, int first, int last) const {
     AxisStencil axis{};
     const double floor_position = std::floor(position);
@@ -997,8 +957,11 @@ class UniformGrid final : public FluidGrid {
     return axis;
   }
 
-  /// For one point, the stencils along each direction on the faces normal to it (`face`) and
-  /// on the cell centres (`centre`, padded): component c uses face[c] and centre elsewhere.
+  /// Interpolation nodes for a point, per direction: on the faces normal to it (`face`) and on
+  /// the cell centres (`centre`, padded); component c uses face[c] and centre elsewhere.
+  /// Trilinear between the nearest interior nodes; beyond the last one of a fixed direction the
+  /// nearest takes all the weight, across a periodic direction the nodes wrap. The same weights
+  /// spread the drag reaction, which makes the exchange conserve momentum.
   struct ParticleStencils {
     std::array<AxisStencil, 3> face, centre;
   };
@@ -1017,15 +980,12 @@ class UniformGrid final : public FluidGrid {
     return out;
   }
 
-  /// The eight nodes of face_stencil as array indices with their weights (a node that takes
+  /// The eight nodes of component c as array indices with their weights (a node that takes
   /// no weight repeats its neighbour with weight 0).
   struct NodeStencil {
     std::array<std::size_t, 8> index;
     std::array<double, 8> weight;
   };
-  [[nodiscard]] NodeStencil node_stencil(int c, const Vec3& x) const {
-    return node_stencil(c, particle_stencils(x));
-  }
   [[nodiscard]] NodeStencil node_stencil(int c, const ParticleStencils& both) const {
     std::array<AxisStencil, 3> s{};
     for (int d = 0; d < 3; ++d) s[d] = d == c ? both.face[d] : both.centre[d];
