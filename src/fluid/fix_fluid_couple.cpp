@@ -218,16 +218,23 @@ class FixFluidCouple : public Fix {
     const FluidSettings& settings = fluid.settings();
     ParticleStore& p = sim.particles;
     // Work arrays kept between couplings (their memory is reused).
+    // Grains whose centre the grid covers are coupled; grains that only reach into it (through
+    // a face of a region grid) take up their volume there, so that it changes continuously.
     std::vector<std::size_t>& members = members_;
     std::vector<CoupledParticle>& particles = particles_;
+    std::vector<CoupledParticle>& volumes = volume_particles_;
     members.clear();
     particles.clear();
+    volumes.clear();
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!(p.mask[i] & group_bit()) || !fluid.contains(p.x[i])) continue;
+      if (!(p.mask[i] & group_bit()) || !fluid.overlaps(p.x[i], p.radius[i])) continue;
+      const CoupledParticle particle{p.x[i], p.v[i], 2.0 * p.radius[i]};
+      volumes.push_back(particle);
+      if (!fluid.contains(p.x[i])) continue;
       members.push_back(i);
-      particles.push_back({p.x[i], p.v[i], 2.0 * p.radius[i]});
+      particles.push_back(particle);
     }
-    clamped_ = fluid.set_void_fraction(particles, mode_, alpha_min_);
+    clamped_ = fluid.set_void_fraction(volumes, mode_, alpha_min_);
     max_clamped_ = std::max(max_clamped_, clamped_);
     std::vector<FluidGrid::AtParticle>& at = at_;
     std::vector<double>& beta = beta_;
@@ -307,7 +314,7 @@ class FixFluidCouple : public Fix {
   double max_cfl_ = 0.0;
   double coupling_seconds_ = 0.0;  ///< wall time spent coupling since the last run report
   std::vector<std::size_t> members_;
-  std::vector<CoupledParticle> particles_;
+  std::vector<CoupledParticle> particles_, volume_particles_;
   std::vector<FluidGrid::AtParticle> at_;
   std::vector<double> beta_;
   bool warned_cell_ = false, warned_cfl_ = false;

@@ -95,11 +95,14 @@ class FluidGrid {
   /// True when the grid covers the point (particles whose centre it does not cover are not
   /// coupled: no volume, no fluid force).
   [[nodiscard]] virtual bool contains(const Vec3& x) const = 0;
+  /// True when a sphere of radius r at x reaches into the grid (it takes up fluid volume).
+  [[nodiscard]] virtual bool overlaps(const Vec3& x, double r) const = 0;
   /// The number of cells.
   [[nodiscard]] virtual std::size_t cell_count() const = 0;
 
   /// Void fraction alpha_f of every cell from the particles (the next step's), each clamped to
-  /// at least alpha_min; returns the number of clamped cells.
+  /// at least alpha_min; returns the number of clamped cells. Parts of spheres beyond a face of
+  /// a region grid inside the box do not count.
   virtual long long set_void_fraction(const std::vector<CoupledParticle>& particles, VoidFractionMode mode,
                                       double alpha_min) = 0;
   /// Makes the void fraction of the next step the current one (after the first coupling).

@@ -141,6 +141,10 @@ class UniformGrid final : public FluidGrid {
                           std::string(1, "xyz"[d]));
     }
     h_ = settings_.cell;
+    for (int d = 0; d < 3; ++d) {
+      inside_box_[static_cast<std::size_t>(2 * d)] = lo_[d] > domain.lo[d] + 1e-9 * domain.length(d);
+      inside_box_[static_cast<std::size_t>(2 * d + 1)] = hi_[d] < domain.hi[d] - 1e-9 * domain.length(d);
+    }
     for (int c = 0; c < 3; ++c) {
       for (int d = 0; d < 3; ++d) dims_[c][d] = n_[d] + (c == d ? 1 : 0) + 2 * kGhost;
       const std::size_t size = static_cast<std::size_t>(dims_[c][0]) * dims_[c][1] * dims_[c][2];
@@ -154,9 +158,10 @@ class UniformGrid final : public FluidGrid {
   }
 
   const char* style() const override { return "uniform"; }
-  bool contains(const Vec3& x) const override {
+  bool contains(const Vec3& x) const override { return overlaps(x, 0.0); }
+  bool overlaps(const Vec3& x, double r) const override {
     for (int d = 0; d < 3; ++d)
-      if (faces_[2 * d].kind != FaceKind::Periodic && (x[d] < lo_[d] || x[d] >= hi_[d])) return false;
+      if (faces_[2 * d].kind != FaceKind::Periodic && (x[d] < lo_[d] - r || x[d] >= hi_[d] + r)) return false;
     return true;
   }
   double min_cell() const override { return h_; }
@@ -223,13 +228,14 @@ class UniformGrid final : public FluidGrid {
       const double volume =
           std::numbers::pi * particle.diameter * particle.diameter * particle.diameter / 6.0;
       if (mode == VoidFractionMode::Centre) {
-        solid[cell_of(particle.x)] += volume;
+        if (contains(particle.x)) solid[cell_of(particle.x)] += volume;
         continue;
       }
       // The sphere's volume split by the cells it overlaps, as the product of its exact
       // volume fractions between the cell planes along each axis: continuous in the position
       // (so d alpha/dt stays the rate at which grains displace water) and exact for a sphere
-      // cut by the planes of one axis. Parts beyond a fixed boundary go to the boundary cell.
+      // cut by the planes of one axis. Parts beyond a face of the box go to the cell beside it;
+      // parts beyond a face of a region grid inside the box are not in the fluid.
       std::array<std::array<int, 2>, 3> cell{};
       std::array<std::array<double, 2>, 3> share{};
       const double r = 0.5 * particle.diameter;
@@ -241,11 +247,14 @@ class UniformGrid final : public FluidGrid {
         const double below = sphere_fraction_below((plane - position) * h_, r);
         cell[d] = {plane - 1, plane};
         share[d] = {below, 1.0 - below};
-        for (int& c : cell[d]) {
-          if (faces_[2 * d].kind == FaceKind::Periodic)
+        for (int side = 0; side < 2; ++side) {
+          int& c = cell[d][side];
+          if (faces_[2 * d].kind == FaceKind::Periodic) {
             c = wrap_index(c, n_[d]);
-          else
+          } else if (c < 0 || c >= n_[d]) {
+            if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) share[d][side] = 0.0;
             c = std::clamp(c, 0, n_[d] - 1);
+          }
         }
       }
       for (int a = 0; a < 2; ++a)
@@ -1022,7 +1031,8 @@ class UniformGrid final : public FluidGrid {
 
   std::array<int, 3> n_{};
   double h_ = 0.0;
-  Vec3 lo_, hi_;  ///< the grid's corners (the box, or a region's bounding box within it)
+  Vec3 lo_, hi_;                      ///< the grid's corners (the box, or a region's bounding box within it)
+  std::array<bool, 6> inside_box_{};  ///< per face: a face of a region grid inside the box
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
   /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, grad p', mu lap u,

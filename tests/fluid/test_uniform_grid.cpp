@@ -242,6 +242,27 @@ TEST(UniformGrid, GridOverARegionCoversPartOfTheBox) {
       HasSubstr("must span the box along the periodic direction x"));
 }
 
+// A grain part-way into the water of a region grid: the water holds exactly the spherical cap
+// below its surface (the fraction (zeta + r)^2 (2r - zeta) / (4 r^3) with zeta = -0.3 r),
+// so the void fraction changes continuously as grains enter.
+TEST(UniformGrid, GrainEnteringTheWaterDisplacesItsCapBelowTheSurface) {
+  ScriptRunner runner;
+  runner.run(
+      "atom_style sphere\nboundary p p f\nregion box block 0 0.008 0 0.008 0 0.02\ncreate_box 1 box\n"
+      "create_particles 1 single 0.003 0.003 0.01015 diameter constant 0.001 density 2650\nfix glue all "
+      "freeze\n"
+      "fix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n"
+      "region water block INF INF INF INF 0 0.01\nfluid_grid uniform cell 0.002 region water\n"
+      "fluid_boundary zhi slip\nfix cfd all fluid/couple every 10\nrun 10\n");
+  const FluidSnapshot s = snapshot_of(runner);
+  double solid = 0.0;
+  for (double alpha : s.void_fraction) solid += (1.0 - alpha) * std::pow(s.cell, 3);
+  const double cap = 0.7 * 0.7 * 2.3 / 4.0 * kPi * 1e-9 / 6.0;
+  EXPECT_NEAR(solid / cap, 1.0, 1e-9);
+  // Its centre is above the water: no fluid force on it.
+  EXPECT_EQ(runner.interpreter().evaluator().evaluate("f_cfd[13]"), 0.0);
+}
+
 // The pressure solver reports failure with the step and the residual.
 TEST(UniformGrid, UnconvergedPressureSolveIsAnErrorNamingTheStep) {
   Bed bed;
