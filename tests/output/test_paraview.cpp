@@ -121,6 +121,16 @@ TEST(ParaView, OpensTheFluidCollectionAndRendersASlice) {
   EXPECT_NEAR(std::stod(match[2]), 68.67, 0.5);
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 2000u);
+  // tools/render_snapshot.py draws the grains by speed with the fluid's arrows.
+  const fs::path snapshot = dir / "snapshot.png";
+  const auto rendered =
+      run_pvpython(pvpython.command + " " + TALUS_SOURCE_DIR + "/tools/render_snapshot.py " +
+                   (dir / "tank_300.vtp").string() + " " + (dir / "tank_fluid_300.vti").string() + " " +
+                   snapshot.string() + " --width 600");
+  ASSERT_EQ(rendered.status, 0) << rendered.output;
+  EXPECT_THAT(rendered.output, HasSubstr("PNG " + snapshot.string()));
+  ASSERT_TRUE(fs::exists(snapshot));
+  EXPECT_GT(fs::file_size(snapshot), 2000u);
   fs::remove_all(dir);
 }
 
