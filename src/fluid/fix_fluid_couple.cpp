@@ -95,10 +95,7 @@ class FixFluidCouple : public Fix {
       last_fluid_time_ = sim.time;
     }
     // Forces for the particles present now, unless they are those the forces were made for.
-    std::vector<std::int64_t> ids;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.mask[i] & group_bit()) ids.push_back(p.id[i]);
-    if (ids != owner_ || owner_index_ != p.id) {
+    if (group_ids(p) != owner_ || owner_index_ != p.id) {
       couple(sim, false);
       // The particles changed since the last fluid step: their void fraction is the fluid's
       // now (a d alpha/dt across the change would be a spurious pressure source).
@@ -127,9 +124,7 @@ class FixFluidCouple : public Fix {
     }
     force_ = std::move(force);
     owner_index_ = p.id;
-    owner_.clear();
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.mask[i] & group_bit()) owner_.push_back(p.id[i]);
+    owner_ = group_ids(p);
   }
 
   std::optional<double> scalar(const Simulation& sim) const override {
@@ -212,6 +207,14 @@ class FixFluidCouple : public Fix {
   }
 
  private:
+  /// The ids of the group's particles, in memory order.
+  [[nodiscard]] std::vector<std::int64_t> group_ids(const ParticleStore& p) const {
+    std::vector<std::int64_t> ids;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.mask[i] & group_bit()) ids.push_back(p.id[i]);
+    return ids;
+  }
+
   /// Steps 1 to 4 of the header (step 3 only when `advance`).
   void couple(Simulation& sim, bool advance) {
     FluidGrid& fluid = *sim.fluid;
@@ -290,9 +293,7 @@ class FixFluidCouple : public Fix {
                           std::to_string(sim.step));
     }
     owner_index_ = p.id;
-    owner_.clear();
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.mask[i] & group_bit()) owner_.push_back(p.id[i]);
+    owner_ = group_ids(p);
   }
 
   Interpreter& in_;

@@ -425,7 +425,7 @@ class UniformGrid final : public FluidGrid {
               std::array<int, 3> face{i + kGhost, j + kGhost, static_cast<int>(k) + kGhost};
               face[d] += s;
               value -= 2.0 * coefficient_[d][index(d, face[0], face[1], face[2])] *
-                       outflow_pressure(2 * d + s, cell) / (h_ * h_);
+                       outflow_pressure(2 * d + s) / (h_ * h_);
             }
           rhs[at] = value;
         }
@@ -433,9 +433,7 @@ class UniformGrid final : public FluidGrid {
     // Corrector: u = u* - c grad p' on the unknown faces.
     bool finite = true;
     for (int c = 0; c < 3; ++c) {
-      const std::size_t cell_step = c == 0   ? 1
-                                    : c == 1 ? static_cast<std::size_t>(n_[0])
-                                             : cells() / static_cast<std::size_t>(n_[2]);
+      const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
       for_unknown_faces(c, [&](int i, int j, int k) {
         const std::size_t at = index(c, i, j, k);
@@ -448,8 +446,12 @@ class UniformGrid final : public FluidGrid {
         } else if (periodic) {
           const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
           gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) / h_;
-        } else {
-          gradient = face_pressure_gradient(c, ijk);
+        } else {  // an outflow face: against its fixed pressure, half a cell away
+          const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
+                                                 j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
+                                                 k - kGhost - (along == n_[c] && c == 2 ? 1 : 0)});
+          const double outside = outflow_pressure(2 * c + (along == 0 ? 0 : 1));
+          gradient = 2.0 * (along == 0 ? p_[inside] - outside : outside - p_[inside]) / h_;
         }
         pressure_gradient_[c][at] = gradient;
         const double value = star_[c][at] - coefficient_[c][at] / alpha_face_[c][at] * gradient;
@@ -647,6 +649,11 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
+  /// Index step between neighbouring cells along direction c (cell arrays, no ghosts).
+  [[nodiscard]] std::size_t cell_stride(int c) const {
+    return c == 0 ? 1 : c == 1 ? static_cast<std::size_t>(n_[0]) : static_cast<std::size_t>(n_[0]) * n_[1];
+  }
+
   /// Index steps along x, y, z in the padded array of component c.
   [[nodiscard]] std::array<std::size_t, 3> strides(int c) const {
     return {1, static_cast<std::size_t>(dims_[c][0]),
@@ -667,9 +674,7 @@ class UniformGrid final : public FluidGrid {
   /// alpha_face_ from alpha_next_ on every face (face_alpha, by rows).
   void set_face_void_fractions() {
     for (int c = 0; c < 3; ++c) {
-      const std::size_t cell_step = c == 0   ? 1
-                                    : c == 1 ? static_cast<std::size_t>(n_[0])
-                                             : cells() / static_cast<std::size_t>(n_[2]);
+      const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
       const std::size_t face_step = strides(c)[c];
       std::vector<double>& out = alpha_face_[c];
@@ -699,24 +704,11 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  /// The modified outflow pressure p' on face `face_index` beside `cell`.
+  /// The modified outflow pressure p' on face `face_index`.
   /// P is the pressure at the level of the grid's top; down the face it grows hydrostatically,
   /// so p' is P all over the face (a face parallel to gravity is in equilibrium with still water).
-  [[nodiscard]] double outflow_pressure(int face_index, const std::array<int, 3>& /*cell*/) const {
+  [[nodiscard]] double outflow_pressure(int face_index) const {
     return faces_[static_cast<std::size_t>(face_index)].pressure;
-  }
-
-  /// d p'/dx_c on an unknown face of component c (outflow faces: against the fixed value).
-  [[nodiscard]] double face_pressure_gradient(int c, const std::array<int, 3>& face) const {
-    std::array<int, 3> below{face[0] - kGhost, face[1] - kGhost, face[2] - kGhost}, above = below;
-    below[c] -= 1;
-    if (faces_[2 * c].kind == FaceKind::Periodic) {
-      if (below[c] < 0) below[c] += n_[c];
-      return (p_[cell_index(above)] - p_[cell_index(below)]) / h_;
-    }
-    if (below[c] < 0) return 2.0 * (p_[cell_index(above)] - outflow_pressure(2 * c, above)) / h_;
-    if (above[c] >= n_[c]) return 2.0 * (outflow_pressure(2 * c + 1, below) - p_[cell_index(below)]) / h_;
-    return (p_[cell_index(above)] - p_[cell_index(below)]) / h_;
   }
 
   /// The 7-point stencil of -div(beta grad p) with homogeneous boundaries, from coefficient_:

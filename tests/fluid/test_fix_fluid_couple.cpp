@@ -99,12 +99,15 @@ TEST(FixFluidCouple, ExchangeConservesMomentum) {
   EXPECT_LE(parts, fluid * (1.0 + 1e-12));
 }
 
-const std::string kCloud =
-    "region cloud block 0.002 0.014 0.002 0.014 0.004 0.03\n"
-    "create_particles 1 random 150 9 cloud diameter gaussian 0.001 0.0001 density 2650\n"
+// What both the whole run and the run continued from a restart file define after the particles.
+const std::string kCloudDefinitions =
     "material * youngs 5e7 poisson 0.3\ncontact * * restitution 0.5 friction 0.5\npair_style hertz/history\n"
     "neighbor 0.0002 bin\nfix floor all wall/gran zplane 0.0001 type 1\nfix move all nve/sphere\n"
     "fluid_grid uniform cell 0.002\nfix cfd all fluid/couple every 10\n";
+const std::string kCloud =
+    "region cloud block 0.002 0.014 0.002 0.014 0.004 0.03\n"
+    "create_particles 1 random 150 9 cloud diameter gaussian 0.001 0.0001 density 2650\n" +
+    kCloudDefinitions;
 
 std::string final_state(ScriptRunner& runner) {
   const ParticleStore& p = runner.interpreter().simulation().particles;
@@ -128,11 +131,8 @@ TEST(FixFluidCouple, RestartAndThreadCountGiveTheSameBits) {
   whole.run(kTank + kCloud + "run 1500\nwrite_restart " + restart + "\nrun 1500\n");
   ScriptRunner continued;
   continued.run("atom_style sphere\nread_restart " + restart +
-                "\nfix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n"
-                "material * youngs 5e7 poisson 0.3\ncontact * * restitution 0.5 friction 0.5\npair_style "
-                "hertz/history\n"
-                "neighbor 0.0002 bin\nfix floor all wall/gran zplane 0.0001 type 1\nfix move all nve/sphere\n"
-                "fluid_grid uniform cell 0.002\nfix cfd all fluid/couple every 10\nrun 1500\n");
+                "\nfix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n" + kCloudDefinitions +
+                "run 1500\n");
   EXPECT_TRUE(final_state(whole) == final_state(continued));
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);
