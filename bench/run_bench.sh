@@ -2,7 +2,7 @@
 # Collapse benchmark: Talus against LIGGGHTS 3.8 on the same input, in the same run, as ratios.
 # Case: ../shared/peers/liggghts (4117 particles, 1315 frozen; Hertz, e = mu = 0.5; dt = 1e-6 s).
 #   bench/run_bench.sh [STEPS]        (default 20000 steps; the peer input runs 100000)
-# Prints particle-steps per second of each program, the ratios, the two-thread speed-up, the
+# Prints particle-steps per second of each program, the ratios, the two-thread speed-up (dry and under water), the
 # cost per particle-step of a 4x larger case, memory per particle, and whether one and two
 # threads give the same final state to the last bit.
 set -euo pipefail
@@ -44,12 +44,13 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2 w1
+declare -a lig t1 t2 w1 w2
 for rep in 1 2; do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
   t2+=("$(run_talus 2 in.bench t2_$rep)")
   w1+=("$(run_talus 1 in.bench_wet w1_$rep)")
+  w2+=("$(run_talus 2 in.bench_wet w2_$rep)")
 done
 x4=$(run_talus 1 in.bench_x4 x4)
 OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
@@ -57,7 +58,7 @@ OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$s
 
 best() { printf '%s\n' "$@" | awk '{print $1}' | sort -g | head -1; }
 n=4117
-t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}"); w1_best=$(best "${w1[@]}")
+t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}"); w1_best=$(best "${w1[@]}"); w2_best=$(best "${w2[@]}")
 rate() { awk -v n="$1" -v s="$steps" -v t="$2" 'BEGIN { printf "%.4g", n * s / t }'; }
 echo "steps: $steps, particles: $n (4x case: $((4 * n)))"
 echo "best of 2 loop times (s):"
@@ -68,6 +69,7 @@ fi
 echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/s)"
 echo "  Talus, 2 threads     : $t2_best   ($(rate $n "$t2_best") particle-steps/s)"
 echo "  Talus, 1 thread, wet : $w1_best   ($(rate $n "$w1_best") particle-steps/s)"
+echo "  Talus, 2 threads, wet: $w2_best   ($(rate $n "$w2_best") particle-steps/s)"
 x4_time=${x4% *}
 echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
 echo "ratios:"
@@ -77,6 +79,7 @@ if [ $have_liggghts = 1 ]; then
 fi
 echo "  under water / dry, 1 thread: $(awk -v a="$w1_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
+echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
 rss1=${t1[0]#* }; rss4=${x4#* }
 echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"

@@ -1,7 +1,5 @@
 #include "contact/pair_granular.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -76,10 +74,9 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   const double v_char = pair.settings().characteristic_velocity;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
 
-// Every row writes only its own pairs, so the assignment of rows to threads never changes a
-// result; the spatial sort makes the static slabs evenly loaded.
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
+  // Every row writes only its own pairs, so the assignment of rows to threads never changes a
+  // result; the spatial sort makes the static slabs evenly loaded.
+  parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
     Vec3 force_i, torque_i;
     const Vec3 xi = P.x[i];
     const double ri = P.radius[i];
@@ -99,8 +96,7 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
           list.touching[p] = 0;
           list.shear[p] = Vec3{};
           if constexpr (Rolling == RollingModel::ElasticPlastic) list.roll[p] = Vec3{};
-          list.pair_force[p] = Vec3{};
-          list.pair_lever[p] = Vec3{};
+          list.pair_result[p] = PairResult{};
           if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = Vec3{};
         }
         continue;
@@ -133,27 +129,25 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
       force_i += result.force;
       torque_i += ri * result.lever;
       if constexpr (Rolling != RollingModel::None) torque_i += result.rolling_torque;
-      list.pair_force[p] = result.force;
-      list.pair_lever[p] = result.lever;
+      list.pair_result[p] = PairResult{result.force, result.lever};
       if constexpr (Rolling != RollingModel::None) list.pair_rolling[p] = result.rolling_torque;
     }
     P.f[i] += force_i;
     P.torque[i] += torque_i;
-  }
+  });
 
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
+  parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t k) {
     Vec3 force, torque;
     const double radius = P.radius[k];
     for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
       const std::uint32_t p = list.incidence[e];
-      force -= list.pair_force[p];  // zero for pairs not in contact
-      torque += radius * list.pair_lever[p];
+      force -= list.pair_result[p].force;  // zero for pairs not in contact
+      torque += radius * list.pair_result[p].lever;
       if constexpr (Rolling != RollingModel::None) torque -= list.pair_rolling[p];
     }
     P.f[k] += force;
     P.torque[k] += torque;
-  }
+  });
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
@@ -174,15 +168,15 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   const Domain& domain = sim.domain;
   const double dt = sim.dt;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
-  const bool threaded = n >= kParallelMinimum;
-  const auto max_threads = static_cast<std::size_t>(threaded ? omp_get_max_threads() : 1);
+  const int team = team_threads(n, kParallelMinimum);
+  const auto max_threads = static_cast<std::size_t>(team);
   if (list.contact_scratch.size() < max_threads) list.contact_scratch.resize(max_threads);
-  std::vector<std::size_t> contact_start(max_threads + 1, 0);  // prefix sums of the lists' sizes
+  std::vector<std::size_t>& contact_start = list.contact_start;  // prefix sums of the lists' sizes
+  contact_start.assign(max_threads + 1, 0);
 
-#pragma omp parallel if (threaded)
-  {
-    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+  ThreadTeam::instance().run(team, [&](const TeamMember& member) {
+    const auto thread = static_cast<std::size_t>(member.thread());
+    const auto threads = static_cast<std::size_t>(member.threads());
     // Rows split so that each thread gets about the same number of pairs.
     const auto row_start = [&](std::size_t t) -> std::ptrdiff_t {
       if (t == 0) return 0;
@@ -206,17 +200,16 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       count += touch ? 1 : 0;
       if (list.touching[p] > static_cast<std::uint8_t>(touch)) {  // just opened (rare)
         list.shear[p] = Vec3{};
-        list.pair_force[p] = Vec3{};
-        list.pair_lever[p] = Vec3{};
+        list.pair_result[p] = PairResult{};
       }
       list.touching[p] = touch ? 1 : 0;
     }
     scratch.count = count;
-#pragma omp barrier
-#pragma omp single
-    for (std::size_t t = 0; t < threads; ++t)
-      contact_start[t + 1] = contact_start[t] + list.contact_scratch[t].count;
-    // (the implicit barrier of single publishes contact_start)
+    member.barrier();
+    if (thread == 0)
+      for (std::size_t t = 0; t < threads; ++t)
+        contact_start[t + 1] = contact_start[t] + list.contact_scratch[t].count;
+    member.barrier();  // publishes contact_start
 
     // 2. This thread's share of all contacts, eight at a time.
     const std::size_t total = contact_start[threads];
@@ -268,33 +261,37 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       for (std::size_t l = 0; l < used; ++l) {
         const std::uint32_t p = block_pairs[l];
         list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
-        list.pair_force[p] = Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]};
-        list.pair_lever[p] = Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]};
+        list.pair_result[p] = PairResult{Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]},
+                                         Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]}};
       }
     }
 
-#pragma omp barrier
-    // 3. Each particle of the range: the pairs where it is first, then those where it is second
-    // (pairs not in contact hold zero).
+    member.barrier();
+    // 3. Each particle of the range: the pairs where it is first, from this thread's list of
+    // contacts (in row order), then those where it is second (pairs not in contact hold zero;
+    // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
+    std::size_t contact = 0;
     for (std::ptrdiff_t k = begin; k < end; ++k) {
       const double radius = P.radius[k];
       Vec3 row_force, row_torque;
-      for (std::uint32_t p = list.row_offset[k]; p < list.row_offset[k + 1]; ++p) {
-        row_force += list.pair_force[p];
-        row_torque += radius * list.pair_lever[p];
+      for (const std::uint32_t row_end = list.row_offset[k + 1];
+           contact < count && scratch.pair[contact] < row_end; ++contact) {
+        const PairResult& result = list.pair_result[scratch.pair[contact]];
+        row_force += result.force;
+        row_torque += radius * result.lever;
       }
       P.f[k] += row_force;
       P.torque[k] += row_torque;
       Vec3 force, torque;
       for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-        const std::uint32_t p = list.incidence[e];
-        force -= list.pair_force[p];
-        torque += radius * list.pair_lever[p];
+        const PairResult& result = list.pair_result[list.incidence[e]];
+        force -= result.force;
+        torque += radius * result.lever;
       }
       P.f[k] += force;
       P.torque[k] += torque;
     }
-  }
+  });
 }
 
 template <NormalModel Normal>

@@ -40,12 +40,15 @@ struct Domain {
 
   /// Wraps a position back into the box along periodic directions.
   void wrap(Vec3& p) const {
-    for (int d = 0; d < 3; ++d) {
-      if (!periodic[d]) continue;
-      const double l = hi[d] - lo[d];
-      while (p[d] >= hi[d]) p[d] -= l;
-      while (p[d] < lo[d]) p[d] += l;
-    }
+    if (periodic[0]) wrap_axis(p.x, lo.x, hi.x);
+    if (periodic[1]) wrap_axis(p.y, lo.y, hi.y);
+    if (periodic[2]) wrap_axis(p.z, lo.z, hi.z);
+  }
+  /// One coordinate brought into [lo, hi) by whole box lengths.
+  static void wrap_axis(double& c, double lo, double hi) {
+    const double l = hi - lo;
+    while (c >= hi) c -= l;
+    while (c < lo) c += l;
   }
 };
 

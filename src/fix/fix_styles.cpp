@@ -1,6 +1,8 @@
 /// \brief The basic fix styles: nve/sphere, gravity, freeze, viscous, and the LIGGGHTS material
 /// definition property/global. Walls are in fix_wall_gran.cpp.
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -32,13 +34,12 @@ class FixNveSphere : public Fix {
     const double dt = sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
+      if (!(p.mask[i] & bit) || p.frozen[i]) return;
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       p.x[i] += dt * p.v[i];
       p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
-    }
+    });
   }
 
   void final_integrate(Simulation& sim) override {
@@ -46,12 +47,11 @@ class FixNveSphere : public Fix {
     const double half = 0.5 * sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      if (!(p.mask[i] & bit) || p.frozen[i]) continue;
+    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
+      if (!(p.mask[i] & bit) || p.frozen[i]) return;
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
-    }
+    });
   }
 };
 
@@ -78,16 +78,12 @@ class FixGravity : public Fix {
     ParticleStore& p = sim.particles;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
+    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
       if ((p.mask[i] & bit) && !p.frozen[i]) p.f[i] += p.mass[i] * acceleration_;
+    });
   }
-  std::optional<double> scalar(const Simulation&) const override {
-    return norm(acceleration_);
-  }
-  std::optional<Vec3> gravity() const override {
-    return acceleration_;
-  }
+  std::optional<double> scalar(const Simulation&) const override { return norm(acceleration_); }
+  std::optional<Vec3> gravity() const override { return acceleration_; }
 
  private:
   double magnitude_;
@@ -111,15 +107,29 @@ class FixFreeze : public Fix {
       p.omega[i] = Vec3{};
     }
   }
+  /// Zeroes the group's forces and torques, split over the threads in blocks of particles; the
+  /// total force is summed block by block in memory order, whatever the thread count.
   void post_force(Simulation& sim) override {
     ParticleStore& p = sim.particles;
+    constexpr std::size_t kBlock = 512;
+    const std::size_t n = p.size(), blocks = (n + kBlock - 1) / kBlock;
+    block_force_.assign(blocks, Vec3{});
+    const unsigned bit = group_bit();
+    parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / static_cast<std::ptrdiff_t>(kBlock),
+                 [&](std::ptrdiff_t b) {
+                   const std::size_t begin = static_cast<std::size_t>(b) * kBlock,
+                                     end = std::min(n, begin + kBlock);
+                   Vec3 sum;
+                   for (std::size_t i = begin; i < end; ++i) {
+                     if (!(p.mask[i] & bit)) continue;
+                     sum += p.f[i];
+                     p.f[i] = Vec3{};
+                     p.torque[i] = Vec3{};
+                   }
+                   block_force_[static_cast<std::size_t>(b)] = sum;
+                 });
     Vec3 total;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!(p.mask[i] & group_bit())) continue;
-      total += p.f[i];
-      p.f[i] = Vec3{};
-      p.torque[i] = Vec3{};
-    }
+    for (const Vec3& sum : block_force_) total += sum;
     force_ = total;
   }
   // Unfix needs nothing: each run clears the frozen flags and the freeze fixes set them again.
@@ -127,6 +137,7 @@ class FixFreeze : public Fix {
 
  private:
   Vec3 force_;
+  std::vector<Vec3> block_force_;  ///< per block of particles, summed in order into force_
 };
 
 /// `fix ID group viscous GAMMA`: a drag F = -GAMMA v (N s/m), as in LAMMPS.

@@ -166,8 +166,7 @@ class FixWallGran : public Fix {
     ParticleStore& p = sim.particles;
     const double dt = sim.dt;
     const auto count = static_cast<std::ptrdiff_t>(candidates_.size());
-#pragma omp parallel for schedule(static) if (count >= kParallelMinimum)
-    for (std::ptrdiff_t k = 0; k < count; ++k) {
+    parallel_for(count, kParallelMinimum, [&](std::ptrdiff_t k) {
       const std::uint32_t i = candidates_[k];
       const double gap = p.x[i][axis_] - position_;
       const double distance = std::fabs(gap);
@@ -175,7 +174,7 @@ class FixWallGran : public Fix {
       if (distance >= p.radius[i]) {
         shear_[i] = Vec3{};
         if (!roll_.empty()) roll_[i] = Vec3{};
-        continue;
+        return;
       }
       ContactState s;
       s.n = Vec3{};
@@ -195,7 +194,7 @@ class FixWallGran : public Fix {
       p.torque[i] += p.radius[i] * result.lever;
       if constexpr (Rolling != RollingModel::None) p.torque[i] += result.rolling_torque;
       normal_force_[k] = dot(result.force, s.n);
-    }
+    });
   }
 
   int axis_ = 0;

@@ -28,6 +28,7 @@
 #include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
+#include "core/thread_team.h"
 #include "fluid/fluid_grid.h"
 #include "fluid/poisson_fft.h"
 
@@ -46,13 +47,12 @@ double ordered_sum(std::size_t n, F f) {
   const std::size_t blocks = (n + kSumBlock - 1) / kSumBlock;
   std::vector<double> partial(blocks, 0.0);
   const auto count = static_cast<std::ptrdiff_t>(blocks);
-#pragma omp parallel for schedule(static) if (count > 1)
-  for (std::ptrdiff_t b = 0; b < count; ++b) {
+  parallel_for(count, 2, [&](std::ptrdiff_t b) {
     const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock, end = std::min(n, begin + kSumBlock);
     double s = 0.0;
     for (std::size_t i = begin; i < end; ++i) s += f(i);
     partial[static_cast<std::size_t>(b)] = s;
-  }
+  });
   double total = 0.0;
   for (double s : partial) total += s;
   return total;
@@ -286,8 +286,7 @@ class UniformGrid final : public FluidGrid {
                    bool all_fields) const override {
     out.resize(particles.size());
     const auto n = static_cast<std::ptrdiff_t>(particles.size());
-#pragma omp parallel for schedule(static) if (n >= 256)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
+    parallel_for(n, 256, [&](std::ptrdiff_t i) {
       const Vec3& x = particles[static_cast<std::size_t>(i)].x;
       AtParticle& at = out[static_cast<std::size_t>(i)];
       const ParticleStencils both = particle_stencils(x);
@@ -307,7 +306,7 @@ class UniformGrid final : public FluidGrid {
                      alpha_[cell_index({both.centre[0].node[a] - kGhost, both.centre[1].node[b] - kGhost,
                                         both.centre[2].node[e] - kGhost})];
       at.void_fraction = alpha;
-    }
+    });
   }
 
   void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
@@ -404,8 +403,7 @@ class UniformGrid final : public FluidGrid {
     std::vector<double>& rhs = scratch_[5];
     rhs.assign(cells(), 0.0);
     const auto nz = static_cast<std::ptrdiff_t>(n_[2]);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < nz; ++k)
+    parallel_for(nz, 2, [&](std::ptrdiff_t k) {
       for (int j = 0; j < n_[1]; ++j)
         for (int i = 0; i < n_[0]; ++i) {
           const std::array<int, 3> cell{i, j, static_cast<int>(k)};
@@ -429,6 +427,7 @@ class UniformGrid final : public FluidGrid {
             }
           rhs[at] = value;
         }
+    });
     solve_pressure(rhs, report, step);
     // Corrector: u = u* - c grad p' on the unknown faces.
     bool finite = true;
@@ -516,9 +515,7 @@ class UniformGrid final : public FluidGrid {
     return s;
   }
 
-  Vec3 kinetic_energy() const override {
-    return kinetic_energy_;
-  }
+  Vec3 kinetic_energy() const override { return kinetic_energy_; }
 
   std::string save_state() const override {
     StateWriter out;
@@ -580,9 +577,7 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  [[nodiscard]] std::size_t cells() const {
-    return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
-  }
+  [[nodiscard]] std::size_t cells() const { return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]; }
   [[nodiscard]] std::size_t cell_index(const std::array<int, 3>& cell) const {
     return static_cast<std::size_t>(cell[0]) +
            static_cast<std::size_t>(n_[0]) * (cell[1] + static_cast<std::size_t>(n_[1]) * cell[2]);
@@ -642,11 +637,11 @@ class UniformGrid final : public FluidGrid {
     std::tie(first[c], last[c]) = unknown_range(c);
     const int rows_j = last[1] - first[1] + 1, rows = rows_j * (last[2] - first[2] + 1);
     const bool threads = static_cast<long long>(rows) * (last[0] - first[0] + 1) >= 8192;
-#pragma omp parallel for schedule(static) if (threads)
-    for (int row = 0; row < rows; ++row) {
+    parallel_for(rows, threads ? 1 : rows + 1, [&](std::ptrdiff_t row_index) {
+      const int row = static_cast<int>(row_index);
       const int j = first[1] + row % rows_j, k = first[2] + row / rows_j;
       for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
-    }
+    });
   }
 
   /// Index step between neighbouring cells along direction c (cell arrays, no ghosts).
@@ -764,14 +759,13 @@ class UniformGrid final : public FluidGrid {
   /// y = -div(beta grad x) by the stencil of build_operator.
   void apply_operator(const std::vector<double>& x, std::vector<double>& y) const {
     const auto n = static_cast<std::ptrdiff_t>(cells());
-#pragma omp parallel for schedule(static) if (n >= 16384)
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    parallel_for(n, 16384, [&](std::ptrdiff_t ii) {
       const auto i = static_cast<std::size_t>(ii);
       const std::uint32_t* nb = &neighbour_[6 * i];
       const double* w = &weight_[6 * i];
       y[i] = diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
                                     w[4] * x[nb[4]] + w[5] * x[nb[5]]);
-    }
+    });
   }
 
   /// Solves -div(beta grad p') = -rhs for p_ by conjugate gradients, preconditioned with the

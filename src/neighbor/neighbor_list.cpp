@@ -79,13 +79,11 @@ bool NeighborList::moved_too_far(const ParticleStore& particles, const Domain& d
   if (x_at_build_.size() != particles.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   const auto n = static_cast<std::ptrdiff_t>(particles.size());
-  int moved = 0;
   // "!(d2 <= limit)" is also true for NaN, so a blown-up particle forces a rebuild, where the
   // run's particle check reports it.
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum) reduction(| : moved)
-  for (std::ptrdiff_t i = 0; i < n; ++i)
-    if (!(norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) <= limit2)) moved |= 1;
-  return moved != 0;
+  return parallel_any(n, kParallelMinimum, [&](std::ptrdiff_t i) {
+    return !(norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) <= limit2);
+  });
 }
 
 void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling) {
@@ -219,8 +217,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   touching.assign(pairs, 0);
   shear.assign(pairs, Vec3{});
   roll.assign(rolling ? pairs : 0, Vec3{});
-  pair_force.assign(pairs, Vec3{});
-  pair_lever.assign(pairs, Vec3{});
+  pair_result.assign(pairs, PairResult{});
   pair_rolling.assign(rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {

@@ -38,6 +38,13 @@ struct SavedContact {
 };
 
 /// The touching pairs found by one thread in one force evaluation.
+/// What a pair in contact gives its first particle: the force and the lever of the tangential
+/// force (the torque on a particle of radius r is r times it). Both zero out of contact. One
+/// record, so that the sums over a particle's pairs read one place per pair.
+struct PairResult {
+  Vec3 force, lever;
+};
+
 struct ContactScratch {
   std::vector<std::uint32_t> pair;  ///< pair indices; the first `count` are in use
   std::size_t count = 0;
@@ -76,10 +83,11 @@ class NeighborList {
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
-  // What each pair gives its second particle, written by the row that owns the pair (no two
-  // threads write the same cache line) and read through the incidence lists. Zero while the
-  // pair is not in contact. pair_rolling is empty without rolling resistance.
-  std::vector<Vec3> pair_force, pair_lever, pair_rolling;
+  // What each pair gives its particles, written by the row that owns the pair (no two
+  // threads write the same cache line) and read by the rows and through the incidence lists.
+  // Zero while the pair is not in contact. pair_rolling is empty without rolling resistance.
+  std::vector<PairResult> pair_result;
+  std::vector<Vec3> pair_rolling;
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
   std::vector<std::uint32_t> row_offset;
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
@@ -87,6 +95,8 @@ class NeighborList {
   std::vector<std::uint32_t> incidence_offset, incidence;
   /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows.
   std::vector<ContactScratch> contact_scratch;
+  /// Where each thread's touching pairs start in the numbering of all touching pairs.
+  std::vector<std::size_t> contact_start;
 
  private:
   std::vector<Vec3> x_at_build_;

@@ -108,15 +108,12 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
     return true;
   }
   const auto n = static_cast<std::ptrdiff_t>(p.size());
-  int moved = 0;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum) reduction(| : moved)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
+  return parallel_any(n, kParallelMinimum, [&](std::ptrdiff_t i) {
     if (periodic) domain.wrap(p.x[i]);
     p.f[i] = Vec3{};
     p.torque[i] = Vec3{};
-    if (check_moved && list.moved_too_far(static_cast<std::size_t>(i), p.x[i], domain)) moved |= 1;
-  }
-  return moved != 0;
+    return check_moved && list.moved_too_far(static_cast<std::size_t>(i), p.x[i], domain);
+  });
 }
 
 /// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);
