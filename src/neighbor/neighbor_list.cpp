@@ -12,6 +12,18 @@
 namespace talus {
 namespace {
 
+/// v = n copies of value. When v must grow, its old storage is freed before the new one is
+/// taken (vector::assign takes the new first, which made the peak memory of a rebuild the old
+/// and the new arrays together), with an eighth to spare for the next builds.
+template <class T>
+void refill(std::vector<T>& v, std::size_t n, const T& value) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n + n / 8);
+  }
+  v.assign(n, value);
+}
+
 /// An unordered pair of global ids (smaller first) and its hash.
 struct PairKey {
   ParticleStore::Id lo, hi;
@@ -214,11 +226,11 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
 
   // 4. Restore history by global ids.
   const std::size_t pairs = first.size();
-  touching.assign(pairs, 0);
-  shear.assign(pairs, Vec3{});
-  roll.assign(rolling ? pairs : 0, Vec3{});
-  pair_result.assign(pairs, PairResult{});
-  pair_rolling.assign(rolling ? pairs : 0, Vec3{});
+  refill(touching, pairs, std::uint8_t{0});
+  refill(shear, pairs, Vec3{});
+  refill(roll, rolling ? pairs : 0, Vec3{});
+  refill(pair_result, pairs, PairResult{});
+  refill(pair_rolling, rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
     for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
