@@ -1,6 +1,6 @@
-/// \brief Threading policy. Loops over particles run on the thread team (thread_team.h) only when there are
-/// enough particles for the threads to pay off; below that the fork-join costs more than it
-/// saves. Results never depend on this choice (every parallel loop writes disjoint data and
+/// \brief Threading policy. Loops over particles run on the thread team (thread_team.h) only
+/// when there are enough particles for the threads to pay off; below that the fork-join costs
+/// more than it saves. Results never depend on this choice (every parallel loop writes disjoint data and
 /// sums in a fixed order).
 #pragma once
 

@@ -37,7 +37,6 @@ struct SavedContact {
   Vec3 roll;                                ///< epsd rolling spring, seen from `first` (zero without)
 };
 
-/// The touching pairs found by one thread in one force evaluation.
 /// What a pair in contact gives its first particle: the force and the lever of the tangential
 /// force (the torque on a particle of radius r is r times it). Both zero out of contact. One
 /// record, so that the sums over a particle's pairs read one place per pair.
@@ -45,6 +44,7 @@ struct PairResult {
   Vec3 force, lever;
 };
 
+/// The touching pairs found by one thread in one force evaluation.
 struct ContactScratch {
   std::vector<std::uint32_t> pair;  ///< pair indices; the first `count` are in use
   std::size_t count = 0;
@@ -83,9 +83,9 @@ class NeighborList {
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
-  // What each pair gives its particles, written by the row that owns the pair (no two
-  // threads write the same cache line) and read by the rows and through the incidence lists.
-  // Zero while the pair is not in contact. pair_rolling is empty without rolling resistance.
+  // What each pair gives its particles, written by the thread that evaluates the contact and
+  // read by the rows and through the incidence lists (after a barrier). Zero while the pair is
+  // not in contact. pair_rolling is empty without rolling resistance.
   std::vector<PairResult> pair_result;
   std::vector<Vec3> pair_rolling;
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
