@@ -113,7 +113,7 @@ class FixFreeze : public Fix {
     ParticleStore& p = sim.particles;
     constexpr std::size_t kBlock = 512;
     const std::size_t n = p.size(), blocks = (n + kBlock - 1) / kBlock;
-    block_force_.assign(blocks, Vec3{});
+    block_force_.resize(blocks);  // every block is written below
     const unsigned bit = group_bit();
     parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / static_cast<std::ptrdiff_t>(kBlock),
                  [&](std::ptrdiff_t b) {

@@ -636,8 +636,9 @@ class UniformGrid final : public FluidGrid {
     for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - 1;
     std::tie(first[c], last[c]) = unknown_range(c);
     const int rows_j = last[1] - first[1] + 1, rows = rows_j * (last[2] - first[2] + 1);
-    const bool threads = static_cast<long long>(rows) * (last[0] - first[0] + 1) >= 8192;
-    parallel_for(rows, threads ? 1 : rows + 1, [&](std::ptrdiff_t row_index) {
+    // Split over the threads from 8192 faces on.
+    const std::ptrdiff_t row_length = last[0] - first[0] + 1;
+    parallel_for(rows, (8192 + row_length - 1) / row_length, [&](std::ptrdiff_t row_index) {
       const int row = static_cast<int>(row_index);
       const int j = first[1] + row % rows_j, k = first[2] + row / rows_j;
       for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);

@@ -64,7 +64,6 @@ TEST_P(ThreadTeamTest, BarrierPublishesWhatEachMemberWrote) {
   const ThreadCount count(GetParam());
   const int threads = GetParam();
   std::vector<long> slot(static_cast<std::size_t>(threads), 0);
-  long wrong = 0;
   std::vector<long> wrong_by_member(static_cast<std::size_t>(threads), 0);
   for (long round = 1; round <= 300; ++round) {
     parallel_region(threads, 1, [&](const TeamMember& member) {
@@ -76,8 +75,7 @@ TEST_P(ThreadTeamTest, BarrierPublishesWhatEachMemberWrote) {
       member.barrier();  // nobody starts the next write before all have read
     });
   }
-  wrong = std::accumulate(wrong_by_member.begin(), wrong_by_member.end(), 0L);
-  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(std::accumulate(wrong_by_member.begin(), wrong_by_member.end(), 0L), 0);
 }
 
 TEST_P(ThreadTeamTest, ParallelAnyFindsOneItemAndRunsEveryItem) {
