@@ -94,9 +94,16 @@ class FluidGrid {
   [[nodiscard]] virtual double min_cell() const = 0;
   /// True when the grid covers the point (particles whose centre it does not cover are not
   /// coupled: no volume, no fluid force).
-  [[nodiscard]] virtual bool contains(const Vec3& x) const = 0;
+  [[nodiscard]] bool contains(const Vec3& x) const { return overlaps(x, 0.0); }
   /// True when a sphere of radius r at x reaches into the grid (it takes up fluid volume).
-  [[nodiscard]] virtual bool overlaps(const Vec3& x, double r) const = 0;
+  /// Inline and not virtual: the coupling asks it for every particle.
+  [[nodiscard]] bool overlaps(const Vec3& x, double r) const {
+    for (int d = 0; d < 3; ++d)
+      if (faces_[static_cast<std::size_t>(2 * d)].kind != FaceKind::Periodic &&
+          (x[d] < lo_[d] - r || x[d] >= hi_[d] + r))
+        return false;
+    return true;
+  }
   /// The number of cells.
   [[nodiscard]] virtual std::size_t cell_count() const = 0;
 
@@ -144,6 +151,7 @@ class FluidGrid {
  protected:
   FluidSettings settings_;
   std::array<FaceCondition, 6> faces_{};
+  Vec3 lo_, hi_;  ///< the corners of what the grid covers (set by the style)
 };
 
 /// What a grid style constructor gets: the arguments after the style.

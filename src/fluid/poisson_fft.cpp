@@ -1,6 +1,7 @@
 /// \brief PoissonFft: eigenvalues per direction and the r2r transform pair (see the header).
 #include "fluid/poisson_fft.h"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -73,41 +74,170 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   size_ = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
   buffer_.reset(fftw_alloc_real(size_));
   if (!buffer_) throw std::bad_alloc();
+  // The line direction: the non-periodic direction with the most cells (none: all periodic).
+  for (int d = 0; d < 3; ++d)
+    if (ends[d][0] != PressureEnd::Periodic && cells[d] >= 2 &&
+        (line_axis_ < 0 || cells[d] > cells[static_cast<std::size_t>(line_axis_)]))
+      line_axis_ = d;
+  const std::array<int, 3> stride{1, cells[0], cells[0] * cells[1]};
   {
     const std::lock_guard lock(planner_mutex());
-    // Row-major order: z is the slowest index, x the fastest.
-    forward_.reset(fftw_plan_r2r_3d(cells[2], cells[1], cells[0], buffer_.get(), buffer_.get(),
-                                    axes[2].forward, axes[1].forward, axes[0].forward, FFTW_ESTIMATE));
-    backward_.reset(fftw_plan_r2r_3d(cells[2], cells[1], cells[0], buffer_.get(), buffer_.get(),
-                                     axes[2].backward, axes[1].backward, axes[0].backward, FFTW_ESTIMATE));
+    if (line_axis_ < 0) {
+      // Row-major order: z is the slowest index, x the fastest.
+      forward_.reset(fftw_plan_r2r_3d(cells[2], cells[1], cells[0], buffer_.get(), buffer_.get(),
+                                      axes[2].forward, axes[1].forward, axes[0].forward, FFTW_ESTIMATE));
+      backward_.reset(fftw_plan_r2r_3d(cells[2], cells[1], cells[0], buffer_.get(), buffer_.get(),
+                                       axes[2].backward, axes[1].backward, axes[0].backward, FFTW_ESTIMATE));
+    } else {
+      // The two other directions transformed for every position along the line.
+      std::array<fftw_iodim, 2> dims{};
+      std::array<fftw_r2r_kind, 2> forward{}, backward{};
+      int m = 0;
+      for (int d = 2; d >= 0; --d) {
+        if (d == line_axis_) continue;
+        dims[static_cast<std::size_t>(m)] = fftw_iodim{cells[d], stride[d], stride[d]};
+        forward[static_cast<std::size_t>(m)] = axes[d].forward;
+        backward[static_cast<std::size_t>(m)] = axes[d].backward;
+        ++m;
+      }
+      fftw_iodim line{cells[line_axis_], stride[line_axis_], stride[line_axis_]};
+      forward_.reset(fftw_plan_guru_r2r(2, dims.data(), 1, &line, buffer_.get(), buffer_.get(),
+                                        forward.data(), FFTW_ESTIMATE));
+      backward_.reset(fftw_plan_guru_r2r(2, dims.data(), 1, &line, buffer_.get(), buffer_.get(),
+                                         backward.data(), FFTW_ESTIMATE));
+    }
   }
   if (!forward_ || !backward_) throw std::runtime_error("FFTW could not plan the pressure transforms");
-  const double normalisation = axes[0].normalisation * axes[1].normalisation * axes[2].normalisation;
-  inverse_eigenvalue_.resize(size_);
-  std::size_t at = 0;
-  for (int k = 0; k < cells[2]; ++k)
-    for (int j = 0; j < cells[1]; ++j)
-      for (int i = 0; i < cells[0]; ++i, ++at) {
-        const double lambda = axes[0].lambda[static_cast<std::size_t>(i)] +
-                              axes[1].lambda[static_cast<std::size_t>(j)] +
-                              axes[2].lambda[static_cast<std::size_t>(k)];
-        if (lambda <= 0.0) {
-          singular_ = true;
-          inverse_eigenvalue_[at] = 0.0;  // the mean: fixed by the zero-mean choice
-        } else {
-          inverse_eigenvalue_[at] = 1.0 / (lambda * normalisation);
+  if (line_axis_ < 0) {
+    const double normalisation = axes[0].normalisation * axes[1].normalisation * axes[2].normalisation;
+    inverse_eigenvalue_.resize(size_);
+    std::size_t at = 0;
+    for (int k = 0; k < cells[2]; ++k)
+      for (int j = 0; j < cells[1]; ++j)
+        for (int i = 0; i < cells[0]; ++i, ++at) {
+          const double lambda = axes[0].lambda[static_cast<std::size_t>(i)] +
+                                axes[1].lambda[static_cast<std::size_t>(j)] +
+                                axes[2].lambda[static_cast<std::size_t>(k)];
+          if (lambda <= 0.0) {
+            singular_ = true;
+            inverse_eigenvalue_[at] = 0.0;  // the mean: fixed by the zero-mean choice
+          } else {
+            inverse_eigenvalue_[at] = 1.0 / (lambda * normalisation);
+          }
         }
+    return;
+  }
+  // The line systems, one per transverse mode m: (T + lambda_m) x = b / N with T the 1D
+  // operator -d2/dx2 along the line (diagonal 2/h^2, 1/h^2 at a zero-gradient end, 3/h^2 at a
+  // fixed-value end, off-diagonals -1/h^2) and N the transforms' normalisation. Thomas
+  // algorithm with the elimination factors kept per mode.
+  const int a = line_axis_ == 0 ? 1 : 0, b = line_axis_ == 2 ? 1 : 2;  // the transverse directions
+  line_length_ = cells[line_axis_];
+  line_stride_ = static_cast<std::size_t>(stride[line_axis_]);
+  modes_ = static_cast<std::size_t>(cells[a]) * cells[b];
+  line_start_.resize(modes_);
+  const double inv_h2 = 1.0 / (h * h);
+  const double normalisation = axes[a].normalisation * axes[b].normalisation;
+  const auto length = static_cast<std::size_t>(line_length_);
+  elimination_.assign(length * modes_, 0.0);
+  pivot_inverse_.assign(length * modes_, 0.0);
+  line_scale_ = 1.0 / normalisation;
+  line_coupling_ = inv_h2;
+  std::size_t mode = 0;
+  for (int mb = 0; mb < cells[b]; ++mb)
+    for (int ma = 0; ma < cells[a]; ++ma, ++mode) {
+      line_start_[mode] = static_cast<std::size_t>(ma) * stride[a] + static_cast<std::size_t>(mb) * stride[b];
+      const double lambda =
+          axes[a].lambda[static_cast<std::size_t>(ma)] + axes[b].lambda[static_cast<std::size_t>(mb)];
+      const bool fixed_lo = ends[line_axis_][0] == PressureEnd::FixedValue,
+                 fixed_hi = ends[line_axis_][1] == PressureEnd::FixedValue;
+      if (lambda <= 0.0 && !fixed_lo && !fixed_hi) {
+        singular_ = true;
+        singular_mode_ = mode;  // solved by summation (see solve)
+        continue;
       }
+      double previous = 0.0;  // elimination factor of the row before
+      for (std::size_t i = 0; i < length; ++i) {
+        double diagonal = 2.0 * inv_h2 + lambda;
+        if (i == 0) diagonal += (fixed_lo ? 1.0 : -1.0) * inv_h2;
+        if (i + 1 == length) diagonal += (fixed_hi ? 1.0 : -1.0) * inv_h2;
+        const double pivot = diagonal + inv_h2 * previous;  // b_i - a_i c'_{i-1}, a = c = -1/h^2
+        const double inverse = 1.0 / pivot;
+        pivot_inverse_[i * modes_ + mode] = inverse;
+        previous = -inv_h2 * inverse;  // c'_i = c_i / pivot
+        elimination_[i * modes_ + mode] = previous;
+      }
+    }
 }
 
 void PoissonFft::solve(std::vector<double>& values) {
-  if (values.size() != size_) throw std::logic_error("PoissonFft: wrong size");
+  solve(values, values, 1.0);
+}
+
+void PoissonFft::solve(const std::vector<double>& in, std::vector<double>& out, double divisor) {
+  if (in.size() != size_) throw std::logic_error("PoissonFft: wrong size");
   double* data = buffer_.get();
-  for (std::size_t i = 0; i < size_; ++i) data[i] = values[i];
+  for (std::size_t i = 0; i < size_; ++i) data[i] = in[i];
   fftw_execute(forward_.get());
-  for (std::size_t i = 0; i < size_; ++i) data[i] *= inverse_eigenvalue_[i];
+  out.resize(size_);
+  if (line_axis_ < 0) {
+    for (std::size_t i = 0; i < size_; ++i) data[i] *= inverse_eigenvalue_[i];
+    fftw_execute(backward_.get());
+    for (std::size_t i = 0; i < size_; ++i) out[i] = data[i] / divisor;
+    return;
+  }
+  solve_lines(data, line_scale_ / divisor);
   fftw_execute(backward_.get());
-  for (std::size_t i = 0; i < size_; ++i) values[i] = data[i];
+  for (std::size_t i = 0; i < size_; ++i) out[i] = data[i];
+}
+
+void PoissonFft::solve_lines(double* data, double scale) {
+  const auto length = static_cast<std::size_t>(line_length_);
+  const double coupling = line_coupling_;  // 1/h^2
+  if (singular_) {
+    // The mode with a zero eigenvalue along a zero-gradient line: T x = b has a solution only
+    // for b of zero mean, and x is fixed up to a constant, here its zero mean. With S_i the
+    // partial sums of b - mean(b): x_{i+1} = x_i - h^2 S_i. (Set aside while the elimination
+    // below, which gives this line nonsense, runs over all lines.)
+    const double* line = data + line_start_[singular_mode_];
+    singular_line_.resize(length);
+    double mean = 0.0;
+    for (std::size_t i = 0; i < length; ++i) mean += line[i * line_stride_] * scale;
+    mean /= static_cast<double>(length);
+    double sum = 0.0, x = 0.0, x_mean = 0.0;
+    for (std::size_t i = 0; i < length; ++i) {
+      sum += line[i * line_stride_] * scale - mean;
+      singular_line_[i] = x;
+      x_mean += x;
+      x -= sum / coupling;
+    }
+    x_mean /= static_cast<double>(length);
+    for (auto& value : singular_line_) value -= x_mean;
+  }
+  // Forward elimination, then back substitution, four lines at a time (independent chains):
+  //   y_i = (r_i + y_{i-1} / h^2) / pivot_i,  x_i = y_i - c'_i x_{i+1}.
+  constexpr std::size_t kLanes = 4;
+  for (std::size_t first = 0; first < modes_; first += kLanes) {
+    const std::size_t lanes = std::min(kLanes, modes_ - first);
+    std::array<double*, kLanes> line{};
+    for (std::size_t q = 0; q < lanes; ++q) line[q] = data + line_start_[first + q];
+    for (std::size_t q = 0; q < lanes; ++q) line[q][0] = line[q][0] * scale * pivot_inverse_[first + q];
+    for (std::size_t i = 1; i < length; ++i) {
+      const double* inverse = &pivot_inverse_[i * modes_ + first];
+      const std::size_t here = i * line_stride_;
+      for (std::size_t q = 0; q < lanes; ++q)
+        line[q][here] = (line[q][here] * scale + coupling * line[q][here - line_stride_]) * inverse[q];
+    }
+    for (std::size_t i = length - 1; i-- > 0;) {
+      const double* factor = &elimination_[i * modes_ + first];
+      const std::size_t here = i * line_stride_;
+      for (std::size_t q = 0; q < lanes; ++q) line[q][here] -= factor[q] * line[q][here + line_stride_];
+    }
+  }
+  if (singular_) {
+    double* line = data + line_start_[singular_mode_];
+    for (std::size_t i = 0; i < length; ++i) line[i * line_stride_] = singular_line_[i];
+  }
 }
 
 }  // namespace talus

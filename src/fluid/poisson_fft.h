@@ -15,6 +15,7 @@
 #include <fftw3.h>
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -30,6 +31,8 @@ class PoissonFft {
   /// Replaces `values` (the right-hand side) by the solution. When the operator is singular
   /// (no fixed value anywhere) the solution has zero mean and the mean of r is ignored.
   void solve(std::vector<double>& values);
+  /// out = (the solution for the right-hand side `in`) / divisor, without a copy of `in`.
+  void solve(const std::vector<double>& in, std::vector<double>& out, double divisor);
   [[nodiscard]] bool singular() const { return singular_; }
 
  private:
@@ -42,8 +45,22 @@ class PoissonFft {
   std::size_t size_ = 0;
   std::unique_ptr<double, BufferDeleter> buffer_;
   std::unique_ptr<fftw_plan_s, PlanDeleter> forward_, backward_;
-  std::vector<double> inverse_eigenvalue_;  ///< 1 / (lambda * normalisation), 0 for lambda = 0
+  /// The line solves of the transformed field, its values first multiplied by `scale`.
+  void solve_lines(double* data, double scale);
+
+  std::vector<double> inverse_eigenvalue_;  ///< all periodic: 1 / (lambda * normalisation), 0 for lambda = 0
   bool singular_ = false;
+  // Line solves (a direction that is not periodic): the transforms run across the other two.
+  int line_axis_ = -1;                               ///< the line direction, -1 when all three are periodic
+  int line_length_ = 0;                              ///< cells along it
+  std::size_t line_stride_ = 0;                      ///< index step along it
+  std::size_t modes_ = 0;                            ///< transverse modes (lines)
+  std::size_t singular_mode_ = SIZE_MAX;             ///< the line whose system is singular, if any
+  double line_scale_ = 1.0;                          ///< 1 / the transforms' normalisation
+  double line_coupling_ = 0.0;                       ///< 1/h^2, the off-diagonal
+  std::vector<std::size_t> line_start_;              ///< first index of each mode's line
+  std::vector<double> elimination_, pivot_inverse_;  ///< Thomas factors c'_i and 1/pivot_i, [i * modes + m]
+  std::vector<double> singular_line_;                ///< the singular line's solution, set aside
 };
 
 }  // namespace talus

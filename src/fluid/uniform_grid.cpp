@@ -20,8 +20,10 @@
 /// result does not depend on the number of threads.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <tuple>
+#include <type_traits>
 
 #include "core/domain.h"
 #include "core/error.h"
@@ -45,16 +47,19 @@ constexpr std::size_t kSumBlock = 4096;
 template <class F>
 double ordered_sum(std::size_t n, F f) {
   const std::size_t blocks = (n + kSumBlock - 1) / kSumBlock;
-  std::vector<double> partial(blocks, 0.0);
+  // The block sums on the stack for the usual small grid (no allocation per sum).
+  std::array<double, 64> small{};
+  std::vector<double> large(blocks > small.size() ? blocks : 0);
+  double* partial = blocks > small.size() ? large.data() : small.data();
   const auto count = static_cast<std::ptrdiff_t>(blocks);
   parallel_for(count, 2, [&](std::ptrdiff_t b) {
     const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock, end = std::min(n, begin + kSumBlock);
     double s = 0.0;
     for (std::size_t i = begin; i < end; ++i) s += f(i);
-    partial[static_cast<std::size_t>(b)] = s;
+    partial[b] = s;
   });
   double total = 0.0;
-  for (double s : partial) total += s;
+  for (std::size_t b = 0; b < blocks; ++b) total += partial[b];
   return total;
 }
 
@@ -158,12 +163,6 @@ class UniformGrid final : public FluidGrid {
   }
 
   const char* style() const override { return "uniform"; }
-  bool contains(const Vec3& x) const override { return overlaps(x, 0.0); }
-  bool overlaps(const Vec3& x, double r) const override {
-    for (int d = 0; d < 3; ++d)
-      if (faces_[2 * d].kind != FaceKind::Periodic && (x[d] < lo_[d] - r || x[d] >= hi_[d] + r)) return false;
-    return true;
-  }
   double min_cell() const override { return h_; }
   std::size_t cell_count() const override { return cells(); }
 
@@ -216,6 +215,9 @@ class UniformGrid final : public FluidGrid {
       ends_ = ends;
       slot_face_.clear();  // the pressure stencil follows the face conditions
     }
+    // The stencils follow the face conditions.
+    stencil_cache_.clear();
+    volume_cache_.clear();
     set_boundary_faces(u_);
     fill_ghosts(u_);
   }
@@ -224,45 +226,18 @@ class UniformGrid final : public FluidGrid {
                               double alpha_min) override {
     std::vector<double>& solid = scratch_[4];
     solid.assign(cells(), 0.0);
-    for (const auto& particle : particles) {
-      const double volume =
-          std::numbers::pi * particle.diameter * particle.diameter * particle.diameter / 6.0;
-      if (mode == VoidFractionMode::Centre) {
-        if (contains(particle.x)) solid[cell_of(particle.x)] += volume;
-        continue;
+    if (mode == VoidFractionMode::Centre) {
+      for (const auto& particle : particles)
+        if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
+    } else {
+      if (volume_cache_.size() != particles.size()) volume_cache_.resize(particles.size());
+      for (std::size_t i = 0; i < particles.size(); ++i) {
+        VolumeStencil& cached = volume_cache_[i];
+        // A grain that has not moved (the frozen base) keeps its split.
+        if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
+          cached = volume_stencil(particles[i]);
+        for (int m = 0; m < 8; ++m) solid[cached.cell[m]] += cached.volume[m];
       }
-      // The sphere's volume split by the cells it overlaps, as the product of its exact
-      // volume fractions between the cell planes along each axis: continuous in the position
-      // (so d alpha/dt stays the rate at which grains displace water) and exact for a sphere
-      // cut by the planes of one axis. Parts beyond a face of the box go to the cell beside it;
-      // parts beyond a face of a region grid inside the box are not in the fluid.
-      std::array<std::array<int, 2>, 3> cell{};
-      std::array<std::array<double, 2>, 3> share{};
-      const double r = 0.5 * particle.diameter;
-      for (int d = 0; d < 3; ++d) {
-        const double position = (particle.x[d] - lo_[d]) / h_;
-        const int home = static_cast<int>(std::floor(position));
-        // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
-        const int plane = position - home < 0.5 ? home : home + 1;
-        const double below = sphere_fraction_below((plane - position) * h_, r);
-        cell[d] = {plane - 1, plane};
-        share[d] = {below, 1.0 - below};
-        for (int side = 0; side < 2; ++side) {
-          int& c = cell[d][side];
-          if (faces_[2 * d].kind == FaceKind::Periodic) {
-            c = wrap_index(c, n_[d]);
-          } else if (c < 0 || c >= n_[d]) {
-            if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) share[d][side] = 0.0;
-            c = std::clamp(c, 0, n_[d] - 1);
-          }
-        }
-      }
-      for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b)
-          for (int e = 0; e < 2; ++e) {
-            const double w = share[0][a] * share[1][b] * share[2][e];
-            if (w != 0.0) solid[cell_index({cell[0][a], cell[1][b], cell[2][e]})] += w * volume;
-          }
     }
     long long clamped = 0;
     for (std::size_t i = 0; i < cells(); ++i) {
@@ -285,26 +260,20 @@ class UniformGrid final : public FluidGrid {
   void interpolate(const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out,
                    bool all_fields) const override {
     out.resize(particles.size());
+    if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
     const auto n = static_cast<std::ptrdiff_t>(particles.size());
     parallel_for(n, 256, [&](std::ptrdiff_t i) {
-      const Vec3& x = particles[static_cast<std::size_t>(i)].x;
       AtParticle& at = out[static_cast<std::size_t>(i)];
-      const ParticleStencils both = particle_stencils(x);
+      const CachedStencils& stencils = cached_stencils(particles, static_cast<std::size_t>(i));
       for (int c = 0; c < 3; ++c) {
-        const NodeStencil stencil = node_stencil(c, both);
+        const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
         at.velocity[c] = gather(u_[c], stencil);
         if (!all_fields) continue;
         at.pressure_gradient[c] = gather(pressure_gradient_[c], stencil);
         at.viscous[c] = gather(viscous_[c], stencil);
       }
-      // alpha_f at the point: trilinear in the cell centres (the centre stencils less the ghosts).
-      double alpha = 0.0;
-      for (int e = 0; e < 2; ++e)
-        for (int b = 0; b < 2; ++b)
-          for (int a = 0; a < 2; ++a)
-            alpha += both.centre[0].weight[a] * both.centre[1].weight[b] * both.centre[2].weight[e] *
-                     alpha_[cell_index({both.centre[0].node[a] - kGhost, both.centre[1].node[b] - kGhost,
-                                        both.centre[2].node[e] - kGhost})];
+      // alpha_f at the point: trilinear in the cell centres.
+      const double alpha = gather(alpha_, stencils.centre);
       at.void_fraction = alpha;
     });
   }
@@ -315,11 +284,12 @@ class UniformGrid final : public FluidGrid {
       std::fill(exchange_velocity_[c].begin(), exchange_velocity_[c].end(), 0.0);
     }
     const double per_volume = 1.0 / (h_ * h_ * h_);
+    if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double b = beta[i] * per_volume;
-      const ParticleStencils both = particle_stencils(particles[i].x);
+      const CachedStencils& stencils = cached_stencils(particles, i);
       for (int c = 0; c < 3; ++c) {
-        const NodeStencil stencil = node_stencil(c, both);
+        const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
         const double bv = b * particles[i].v[c];
         for (int m = 0; m < 8; ++m) {
           exchange_[c][stencil.index[m]] += b * stencil.weight[m];
@@ -335,49 +305,75 @@ class UniformGrid final : public FluidGrid {
     const bool model_a = settings_.model == FluidModel::A;
     // Predictor: convection, diffusion, body force and implicit drag, on every unknown face.
     double max_speed = 0.0;
-    for (int c = 0; c < 3; ++c) {
-      for_unknown_faces(c, [&](int i, int j, int k) {
-        max_speed = std::max(max_speed, std::abs(u_[c][index(c, i, j, k)]));
+    for (int c = 0; c < 3; ++c)
+      for_unknown_rows(c, [&](int first, int last, int j, int k) {
+        const double* u = u_[c].data() + index(c, first, j, k);
+        for (int i = 0; i <= last - first; ++i) max_speed = std::max(max_speed, std::abs(u[i]));
       });
-    }
     report.cfl = max_speed * dt / h_;
     set_face_void_fractions();
     const double inv_2h = 1.0 / (2.0 * h_), inv_h2 = 1.0 / (h_ * h_);
-    for (int c = 0; c < 3; ++c) {
-      const std::vector<double>& u = u_[c];
-      const std::array<std::size_t, 3> stride = strides(c);
-      for_unknown_faces_parallel(c, [&](int i, int j, int k) {
-        const std::size_t at = index(c, i, j, k);
-        double convection = 0.0, laplacian = 0.0;
+    // Row by row, with the component a compile-time constant (the loops over d unroll).
+    auto predict = [&]<int C>(std::integral_constant<int, C>) {
+      const double* u = u_[C].data();
+      const std::array<std::size_t, 3> stride = strides(C);
+      const double* alpha_face = alpha_face_[C].data();
+      const double* exchange = exchange_[C].data();
+      const double* exchange_velocity = exchange_velocity_[C].data();
+      double* viscous = viscous_[C].data();
+      double* star = star_[C].data();
+      double* coefficient = coefficient_[C].data();
+      const double gravity = gravity_periodic_[C];
+      for_unknown_rows_parallel(C, [&](int first, int last, int j, int k) {
+        const std::size_t row = index(C, first, j, k);
+        // For d != C: the first of the four d-faces around the row's first face, and the steps
+        // to the other three (along C and along d); along the row all of them move by one.
+        std::array<const double*, 3> v{};
+        std::array<std::size_t, 3> step_c{}, step_d{};
         for (int d = 0; d < 3; ++d) {
-          const double minus = u[at - stride[d]], plus = u[at + stride[d]];
-          laplacian += plus - 2.0 * u[at] + minus;
-          double advecting = u[at];
-          if (d != c) {
-            // The d-velocity averaged to this face: the four nearest d-faces.
-            std::array<int, 3> node{i, j, k};
-            node[c] -= 1;
-            const std::array<std::size_t, 3> sd = strides(d);
-            const std::vector<double>& v = u_[d];
-            const std::size_t base = index(d, node[0], node[1], node[2]);
-            advecting = 0.25 * (v[base] + v[base + sd[c]] + v[base + sd[d]] + v[base + sd[c] + sd[d]]);
-          }
-          // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from.
-          const double derivative = advecting >= 0.0 ? 3.0 * u[at] - 4.0 * minus + u[at - 2 * stride[d]]
-                                                     : -3.0 * u[at] + 4.0 * plus - u[at + 2 * stride[d]];
-          convection += advecting * derivative * inv_2h;
+          if (d == C) continue;
+          std::array<int, 3> node{first, j, k};
+          node[C] -= 1;
+          const std::array<std::size_t, 3> sd = strides(d);
+          v[d] = u_[d].data() + index(d, node[0], node[1], node[2]);
+          step_c[d] = sd[C];
+          step_d[d] = sd[d];
         }
-        laplacian *= inv_h2;
-        const double alpha = alpha_face_[c][at];
-        const double denominator = 1.0 + dt * exchange_[c][at] / (alpha * rho);
-        viscous_[c][at] = settings_.viscosity * laplacian;
-        star_[c][at] = (u[at] + dt * (-convection + nu * laplacian + gravity_periodic_[c] +
-                                      exchange_velocity_[c][at] / (alpha * rho))) /
-                       denominator;
-        const double c_face = dt / (rho * denominator) * (model_a ? 1.0 : 1.0 / alpha);
-        coefficient_[c][at] = alpha * c_face;
+        for (int i = 0; i <= last - first; ++i) {
+          const std::size_t at = row + static_cast<std::size_t>(i);
+          double convection = 0.0, laplacian = 0.0;
+          for (int d = 0; d < 3; ++d) {
+            const double minus = u[at - stride[d]], plus = u[at + stride[d]];
+            laplacian += plus - 2.0 * u[at] + minus;
+            double advecting = u[at];
+            if (d != C) {
+              // The d-velocity averaged to this face: the four nearest d-faces.
+              const double* w = v[d] + i;
+              advecting = 0.25 * (w[0] + w[step_c[d]] + w[step_d[d]] + w[step_c[d] + step_d[d]]);
+            }
+            // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from
+            // (both sides computed and one selected: the sign of the flow is a coin toss).
+            const double from_below = 3.0 * u[at] - 4.0 * minus + u[at - 2 * stride[d]];
+            const double from_above = -3.0 * u[at] + 4.0 * plus - u[at + 2 * stride[d]];
+            const double derivative = advecting >= 0.0 ? from_below : from_above;
+            convection += advecting * derivative * inv_2h;
+          }
+          laplacian *= inv_h2;
+          const double alpha = alpha_face[at];
+          const double per_alpha_rho = 1.0 / (alpha * rho);
+          const double inverse_denominator = 1.0 / (1.0 + dt * exchange[at] * per_alpha_rho);
+          viscous[at] = settings_.viscosity * laplacian;
+          star[at] = (u[at] +
+                      dt * (-convection + nu * laplacian + gravity + exchange_velocity[at] * per_alpha_rho)) *
+                     inverse_denominator;
+          const double c_face = dt / rho * inverse_denominator * (model_a ? 1.0 : 1.0 / alpha);
+          coefficient[at] = alpha * c_face;
+        }
       });
-    }
+    };
+    predict(std::integral_constant<int, 0>{});
+    predict(std::integral_constant<int, 1>{});
+    predict(std::integral_constant<int, 2>{});
     set_boundary_faces(star_);
     // A periodic direction's hi face is its lo face.
     for (int d = 0; d < 3; ++d)
@@ -429,33 +425,41 @@ class UniformGrid final : public FluidGrid {
         }
     });
     solve_pressure(rhs, report, step);
-    // Corrector: u = u* - c grad p' on the unknown faces.
+    // Corrector: u = u* - c grad p' on the unknown faces, row by row.
     bool finite = true;
     for (int c = 0; c < 3; ++c) {
       const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
-      for_unknown_faces(c, [&](int i, int j, int k) {
-        const std::size_t at = index(c, i, j, k);
-        const std::array<int, 3> ijk{i, j, k};
-        const int along = ijk[c] - kGhost;  // face number along c: between cells along-1 and along
-        double gradient = 0.0;
-        if (along > 0 && along < n_[c]) {
-          const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-          gradient = (p_[above] - p_[above - cell_step]) / h_;
-        } else if (periodic) {
-          const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-          gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) / h_;
-        } else {  // an outflow face: against its fixed pressure, half a cell away
-          const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
-                                                 j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
-                                                 k - kGhost - (along == n_[c] && c == 2 ? 1 : 0)});
-          const double outside = outflow_pressure(2 * c + (along == 0 ? 0 : 1));
-          gradient = 2.0 * (along == 0 ? p_[inside] - outside : outside - p_[inside]) / h_;
+      const double* star = star_[c].data();
+      const double* coefficient = coefficient_[c].data();
+      const double* alpha_face = alpha_face_[c].data();
+      double* gradient_out = pressure_gradient_[c].data();
+      double* u = u_[c].data();
+      for_unknown_rows(c, [&](int first, int last, int j, int k) {
+        const std::size_t row = index(c, first, j, k);
+        for (int i = first; i <= last; ++i) {
+          const std::size_t at = row + static_cast<std::size_t>(i - first);
+          const std::array<int, 3> ijk{i, j, k};
+          const int along = ijk[c] - kGhost;  // face number along c: between cells along-1 and along
+          double gradient = 0.0;
+          if (along > 0 && along < n_[c]) {
+            const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
+            gradient = (p_[above] - p_[above - cell_step]) / h_;
+          } else if (periodic) {
+            const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
+            gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) / h_;
+          } else {  // an outflow face: against its fixed pressure, half a cell away
+            const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
+                                                   j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
+                                                   k - kGhost - (along == n_[c] && c == 2 ? 1 : 0)});
+            const double outside = outflow_pressure(2 * c + (along == 0 ? 0 : 1));
+            gradient = 2.0 * (along == 0 ? p_[inside] - outside : outside - p_[inside]) / h_;
+          }
+          gradient_out[at] = gradient;
+          const double value = star[at] - coefficient[at] / alpha_face[at] * gradient;
+          u[at] = value;
+          finite = finite && std::isfinite(value);
         }
-        pressure_gradient_[c][at] = gradient;
-        const double value = star_[c][at] - coefficient_[c][at] / alpha_face_[c][at] * gradient;
-        u_[c][at] = value;
-        finite = finite && std::isfinite(value);
       });
     }
     if (!finite)
@@ -629,9 +633,21 @@ class UniformGrid final : public FluidGrid {
         for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
   }
 
-  /// for_unknown_faces split over threads by rows (each face written by one thread).
+  /// Calls f(first, last, j, k) for every row of unknown faces of component c (faces
+  /// (first..last, j, k), padded indices), in order.
   template <class F>
-  void for_unknown_faces_parallel(int c, F&& f) const {
+  void for_unknown_rows(int c, F&& f) const {
+    std::array<int, 3> first{kGhost, kGhost, kGhost}, last{};
+    for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - 1;
+    std::tie(first[c], last[c]) = unknown_range(c);
+    for (int k = first[2]; k <= last[2]; ++k)
+      for (int j = first[1]; j <= last[1]; ++j) f(first[0], last[0], j, k);
+  }
+
+  /// Calls f(first, last, j, k) for every row of unknown faces of component c (faces
+  /// (first..last, j, k), padded indices), the rows split over threads (each written by one).
+  template <class F>
+  void for_unknown_rows_parallel(int c, F&& f) const {
     std::array<int, 3> first{kGhost, kGhost, kGhost}, last{};
     for (int d = 0; d < 3; ++d) last[d] = kGhost + n_[d] - 1;
     std::tie(first[c], last[c]) = unknown_range(c);
@@ -640,8 +656,7 @@ class UniformGrid final : public FluidGrid {
     const std::ptrdiff_t row_length = last[0] - first[0] + 1;
     parallel_for(rows, (8192 + row_length - 1) / row_length, [&](std::ptrdiff_t row_index) {
       const int row = static_cast<int>(row_index);
-      const int j = first[1] + row % rows_j, k = first[2] + row / rows_j;
-      for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
+      f(first[0], last[0], first[1] + row % rows_j, first[2] + row / rows_j);
     });
   }
 
@@ -747,12 +762,13 @@ class UniformGrid final : public FluidGrid {
     }
     for (std::size_t at = 0; at < n; ++at) {
       double diagonal = 0.0;
-      for (std::size_t m = 6 * at; m < 6 * at + 6; ++m) {
-        const double beta = coefficient_[m % 6 / 2][slot_face_[m]] * inv_h2;
-        const bool neighbour = slot_kind_[m] == 1;
-        weight_[m] = neighbour ? beta : 0.0;
-        diagonal += neighbour ? beta : (slot_kind_[m] == 2 ? 2.0 * beta : 0.0);
-      }
+      for (std::size_t d = 0; d < 3; ++d)
+        for (std::size_t m = 6 * at + 2 * d; m < 6 * at + 2 * d + 2; ++m) {
+          const double beta = coefficient_[d][slot_face_[m]] * inv_h2;
+          const bool neighbour = slot_kind_[m] == 1;
+          weight_[m] = neighbour ? beta : 0.0;
+          diagonal += neighbour ? beta : (slot_kind_[m] == 2 ? 2.0 * beta : 0.0);
+        }
       diagonal_[at] = diagonal;
     }
   }
@@ -806,9 +822,7 @@ class UniformGrid final : public FluidGrid {
     for (std::size_t i = 0; i < n; ++i) r[i] = rhs[i] - q[i];
     remove_mean(r);
     auto precondition = [&](const std::vector<double>& in, std::vector<double>& out) {
-      out = in;
-      fft_->solve(out);
-      for (auto& value : out) value /= mean_coefficient;
+      fft_->solve(in, out, mean_coefficient);
     };
     const double target = settings_.tolerance * rhs_norm;
     double residual = std::sqrt(dot_product(r, r));
@@ -979,9 +993,96 @@ class UniformGrid final : public FluidGrid {
   /// The eight nodes of component c as array indices with their weights (a node that takes
   /// no weight repeats its neighbour with weight 0).
   struct NodeStencil {
-    std::array<std::size_t, 8> index;
+    std::array<std::uint32_t, 8> index;
     std::array<double, 8> weight;
   };
+  /// A particle's stencils and the position they were made for.
+  struct CachedStencils {
+    Vec3 x{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+    std::array<NodeStencil, 3> node;  ///< per velocity component
+    NodeStencil centre;               ///< cell centres
+  };
+  /// The interpolation stencils of particles[i] (each component's nodes, and the cell centres'
+  /// for alpha_f), from the cache when the particle has not moved since they were made (the
+  /// cache is sized by the caller; each slot is written by one thread).
+  [[nodiscard]] const CachedStencils& cached_stencils(const std::vector<CoupledParticle>& particles,
+                                                      std::size_t i) const {
+    CachedStencils& cached = stencil_cache_[i];
+    if (!same_point(cached.x, particles[i].x)) {
+      cached.x = particles[i].x;
+      const ParticleStencils both = particle_stencils(particles[i].x);
+      for (int c = 0; c < 3; ++c) cached.node[static_cast<std::size_t>(c)] = node_stencil(c, both);
+      // Trilinear in the cell centres (the centre stencils less the ghosts).
+      int m = 0;
+      for (int e = 0; e < 2; ++e)
+        for (int b = 0; b < 2; ++b)
+          for (int a = 0; a < 2; ++a, ++m) {
+            cached.centre.weight[m] =
+                both.centre[0].weight[a] * both.centre[1].weight[b] * both.centre[2].weight[e];
+            cached.centre.index[m] = static_cast<std::uint32_t>(
+                cell_index({both.centre[0].node[a] - kGhost, both.centre[1].node[b] - kGhost,
+                            both.centre[2].node[e] - kGhost}));
+          }
+    }
+    return cached;
+  }
+
+  /// Exact equality of two points (false when either holds a NaN).
+  static bool same_point(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+  /// How one sphere's volume is split over the (up to) eight cells it overlaps.
+  struct VolumeStencil {
+    Vec3 x{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};  ///< the centre it is for
+    double diameter = 0.0;
+    std::array<std::uint32_t, 8> cell{};
+    std::array<double, 8> volume{};  ///< solid volume given to each cell (m3)
+  };
+  static double sphere_volume(double diameter) {
+    return std::numbers::pi * diameter * diameter * diameter / 6.0;
+  }
+  /// The sphere's volume split by the cells it overlaps, as the product of its exact volume
+  /// fractions between the cell planes along each axis: continuous in the position (so
+  /// d alpha/dt stays the rate at which grains displace water) and exact for a sphere cut by the
+  /// planes of one axis. Parts beyond a face of the box go to the cell beside it; parts beyond a
+  /// face of a region grid inside the box are not in the fluid.
+  [[nodiscard]] VolumeStencil volume_stencil(const CoupledParticle& particle) const {
+    VolumeStencil out;
+    out.x = particle.x;
+    out.diameter = particle.diameter;
+    const double volume = sphere_volume(particle.diameter);
+    std::array<std::array<int, 2>, 3> cell{};
+    std::array<std::array<double, 2>, 3> share{};
+    const double r = 0.5 * particle.diameter;
+    for (int d = 0; d < 3; ++d) {
+      const double position = (particle.x[d] - lo_[d]) / h_;
+      const int home = static_cast<int>(std::floor(position));
+      // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
+      const int plane = home + static_cast<int>(position - home >= 0.5);  // branch-free: a coin toss
+      const double below = sphere_fraction_below((plane - position) * h_, r);
+      cell[d] = {plane - 1, plane};
+      share[d] = {below, 1.0 - below};
+      for (int side = 0; side < 2; ++side) {
+        int& c = cell[d][side];
+        if (faces_[2 * d].kind == FaceKind::Periodic) {
+          c = wrap_index(c, n_[d]);
+        } else if (c < 0 || c >= n_[d]) {
+          if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) share[d][side] = 0.0;
+          c = std::clamp(c, 0, n_[d] - 1);
+        }
+      }
+    }
+    int m = 0;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        for (int e = 0; e < 2; ++e, ++m) {
+          const double w = share[0][a] * share[1][b] * share[2][e];
+          out.cell[m] = static_cast<std::uint32_t>(cell_index({cell[0][a], cell[1][b], cell[2][e]}));
+          out.volume[m] = w * volume;  // +0 where the sphere does not reach: the sum is unchanged
+        }
+    return out;
+  }
+
+  /// The nodes of component c from the per-direction stencils.
   [[nodiscard]] NodeStencil node_stencil(int c, const ParticleStencils& both) const {
     std::array<AxisStencil, 3> s{};
     for (int d = 0; d < 3; ++d) s[d] = d == c ? both.face[d] : both.centre[d];
@@ -995,7 +1096,7 @@ class UniformGrid final : public FluidGrid {
             sz * static_cast<std::size_t>(s[2].node[e]) + sy * static_cast<std::size_t>(s[1].node[b]);
         const double wyz = s[1].weight[b] * s[2].weight[e];
         for (int a = 0; a < 2; ++a, ++m) {
-          out.index[m] = base + sx * static_cast<std::size_t>(s[0].node[a]);
+          out.index[m] = static_cast<std::uint32_t>(base + sx * static_cast<std::size_t>(s[0].node[a]));
           out.weight[m] = s[0].weight[a] * wyz;
         }
       }
@@ -1010,15 +1111,14 @@ class UniformGrid final : public FluidGrid {
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
   /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r.
+  /// (Clamping zeta to [-r, r] gives exactly 0 and 1 there, without a branch.)
   static double sphere_fraction_below(double zeta, double r) {
-    if (zeta <= -r) return 0.0;
-    if (zeta >= r) return 1.0;
-    return (zeta + r) * (zeta + r) * (2.0 * r - zeta) / (4.0 * r * r * r);
+    const double z = std::min(std::max(zeta, -r), r);
+    return (z + r) * (z + r) * (2.0 * r - z) / (4.0 * r * r * r);
   }
 
   std::array<int, 3> n_{};
   double h_ = 0.0;
-  Vec3 lo_, hi_;                      ///< the grid's corners (the box, or a region's bounding box within it)
   std::array<bool, 6> inside_box_{};  ///< per face: a face of a region grid inside the box
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
@@ -1035,6 +1135,9 @@ class UniformGrid final : public FluidGrid {
   std::vector<std::uint8_t> slot_kind_;               ///< 0 none (wall), 1 neighbour, 2 outflow
   std::vector<double> weight_, diagonal_;
   std::array<std::vector<double>, 6> scratch_;
+  /// Per coupled particle, the stencils of its last position (reused while it stays put).
+  mutable std::vector<CachedStencils> stencil_cache_;
+  std::vector<VolumeStencil> volume_cache_;
   Vec3 kinetic_energy_;
 };
 

@@ -2,6 +2,7 @@
 // conditions: a random field p, r = -lap(p) by the stencil with ghost cells, solve, compare.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "fluid/poisson_fft.h"
@@ -83,6 +84,38 @@ TEST(PoissonFft, FixedValueAtBothEnds) {
 TEST(PoissonFft, MixedEnds) {
   check_inverse(Ends{{{N, D}, {D, N}, {P, P}}}, {5, 6, 4});
   check_inverse(Ends{{{P, P}, {P, P}, {N, D}}}, {3, 2, 9});
+}
+
+// The benchmark's grid: walls in x and y, periodic in z; the x lines are solved directly.
+TEST(PoissonFft, BenchmarkGridWithLinesAlongX) {
+  PoissonFft solver({60, 20, 5}, 0.002, Ends{{{N, N}, {N, N}, {P, P}}});
+  EXPECT_TRUE(solver.singular());
+  check_inverse(Ends{{{N, N}, {N, N}, {P, P}}}, {60, 20, 5});
+  check_inverse(Ends{{{D, N}, {N, N}, {P, P}}}, {12, 5, 3});
+  check_inverse(Ends{{{D, D}, {P, P}, {N, D}}}, {9, 4, 5});
+}
+
+// With every direction periodic there is no line to solve: the 3D transform does it all.
+TEST(PoissonFft, PeriodicEverywhere) {
+  PoissonFft solver({6, 4, 5}, 0.002, Ends{{{P, P}, {P, P}, {P, P}}});
+  EXPECT_TRUE(solver.singular());
+  check_inverse(Ends{{{P, P}, {P, P}, {P, P}}}, {6, 4, 5});
+}
+
+// The divisor form gives the solution divided by it, without touching the input.
+TEST(PoissonFft, SolveIntoAnotherVectorWithADivisor) {
+  const std::array<int, 3> n{7, 3, 4};
+  const Ends ends{{{N, N}, {P, P}, {N, D}}};
+  PoissonFft solver(n, 0.002, ends);
+  std::vector<double> r(84);
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = std::sin(0.3 * static_cast<double>(i));
+  std::vector<double> direct = r, divided;
+  solver.solve(direct);
+  const std::vector<double> kept = r;
+  solver.solve(r, divided, 4.0);
+  EXPECT_EQ(r, kept);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    EXPECT_NEAR(divided[i], direct[i] / 4.0, 1e-12 * std::abs(direct[i]) + 1e-18);
 }
 
 TEST(PoissonFft, OneCellAcrossAPeriodicDirection) {

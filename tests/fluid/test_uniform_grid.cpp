@@ -263,6 +263,43 @@ TEST(UniformGrid, GrainEnteringTheWaterDisplacesItsCapBelowTheSurface) {
   EXPECT_EQ(runner.interpreter().evaluator().evaluate("f_cfd[13]"), 0.0);
 }
 
+// The grid keeps each particle's stencils while it stays put; a particle that moves gets new
+// ones: its volume leaves the cells it left, and what it sees there is what a fresh grid that
+// never saw it elsewhere gives, to the last bit.
+TEST(UniformGrid, StencilsFollowAParticleThatMoves) {
+  const std::string script =
+      "atom_style sphere\nboundary f f p\nregion box block 0 0.008 0 0.008 0 0.004\ncreate_box 1 box\n"
+      "fluid_grid uniform cell 0.002\n";
+  ScriptRunner moved, fresh;
+  moved.run(script);
+  fresh.run(script);
+  Simulation& sim = moved.interpreter().simulation();
+  FluidGrid& grid = *sim.fluid;
+  FluidGrid& other = *fresh.interpreter().simulation().fluid;
+  grid.setup(sim.domain, Vec3{});
+  other.setup(sim.domain, Vec3{});
+  std::vector<CoupledParticle> one{CoupledParticle{Vec3{0.0021, 0.0019, 0.0031}, Vec3{}, 0.001}};
+  std::vector<CoupledParticle> there{CoupledParticle{Vec3{0.0057, 0.0063, 0.0008}, Vec3{}, 0.001}};
+  std::vector<FluidGrid::AtParticle> at, at_fresh;
+  grid.set_void_fraction(one, VoidFractionMode::Divided, 0.3);
+  grid.accept_void_fraction();
+  grid.interpolate(one, at);
+  one = there;
+  grid.set_void_fraction(one, VoidFractionMode::Divided, 0.3);
+  grid.accept_void_fraction();
+  other.set_void_fraction(there, VoidFractionMode::Divided, 0.3);
+  other.accept_void_fraction();
+  EXPECT_EQ(grid.snapshot().void_fraction, other.snapshot().void_fraction);
+  // The cells around the first place are all water again.
+  const FluidSnapshot s = grid.snapshot();
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(s.void_fraction[cell_at(s, 1 - i, 1 - j, 1)], 1.0);
+  grid.interpolate(one, at);
+  other.interpolate(there, at_fresh);
+  EXPECT_EQ(at[0].void_fraction, at_fresh[0].void_fraction);
+  EXPECT_LT(at[0].void_fraction, 1.0);
+}
+
 // The pressure solver reports failure with the step and the residual.
 TEST(UniformGrid, UnconvergedPressureSolveIsAnErrorNamingTheStep) {
   Bed bed;
