@@ -4,7 +4,8 @@
 #   bench/run_bench.sh [STEPS]        (default 20000 steps; the peer input runs 100000)
 # Prints particle-steps per second of each program, the ratios, the two-thread speed-up (dry and under water), the
 # cost per particle-step of a 4x larger case, memory per particle, and whether one and two
-# threads give the same final state to the last bit.
+# threads give the same final state to the last bit, and what two threads gain on this machine
+# for plain floating-point work (bench/core_pair_check.cpp).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
@@ -84,3 +85,7 @@ echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$
 rss1=${t1[0]#* }; rss4=${x4#* }
 echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"
 if cmp -s one.dump two.dump; then echo "bitwise: 1 and 2 threads give identical final states"; else echo "bitwise: 1 and 2 threads DIFFER"; fi
+# What two threads can gain on this machine at all (SMT siblings share the FP units).
+if ${CXX:-c++} -O2 -fno-tree-vectorize -pthread "$here/core_pair_check.cpp" -o core_pair_check 2> /dev/null; then
+  ./core_pair_check
+fi

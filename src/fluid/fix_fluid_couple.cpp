@@ -229,7 +229,18 @@ class FixFluidCouple : public Fix {
     members.clear();
     particles.clear();
     volumes.clear();
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    // The particles in the order of their ids, whatever their order in memory (which the
+    // neighbour list's sorting changes, at times that depend on the run's history): the grid's
+    // sums over particles (void fraction, exchange) then take the same order in a run split by
+    // a restart or a second `run` as in one run, and so give the same bits.
+    if (id_order_ids_ != p.id) {
+      id_order_.resize(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) id_order_[i] = i;
+      std::sort(id_order_.begin(), id_order_.end(),
+                [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+      id_order_ids_ = p.id;
+    }
+    for (const std::size_t i : id_order_) {
       if (!(p.mask[i] & group_bit()) || !fluid.overlaps(p.x[i], p.radius[i])) continue;
       const CoupledParticle particle{p.x[i], p.v[i], 2.0 * p.radius[i]};
       volumes.push_back(particle);
@@ -315,6 +326,8 @@ class FixFluidCouple : public Fix {
   double max_cfl_ = 0.0;
   double coupling_seconds_ = 0.0;  ///< wall time spent coupling since the last run report
   std::vector<std::size_t> members_;
+  std::vector<std::size_t> id_order_;       ///< memory indices sorted by id
+  std::vector<std::int64_t> id_order_ids_;  ///< the ids (memory order) id_order_ was made for
   std::vector<CoupledParticle> particles_, volume_particles_;
   std::vector<FluidGrid::AtParticle> at_;
   std::vector<double> beta_;

@@ -214,9 +214,9 @@ void PoissonFft::solve_lines(double* data, double scale) {
     x_mean /= static_cast<double>(length);
     for (auto& value : singular_line_) value -= x_mean;
   }
-  // Forward elimination, then back substitution, four lines at a time (independent chains):
+  // Forward elimination, then back substitution, 16 lines at a time (independent chains):
   //   y_i = (r_i + y_{i-1} / h^2) / pivot_i,  x_i = y_i - c'_i x_{i+1}.
-  constexpr std::size_t kLanes = 4;
+  constexpr std::size_t kLanes = 16;
   for (std::size_t first = 0; first < modes_; first += kLanes) {
     const std::size_t lanes = std::min(kLanes, modes_ - first);
     std::array<double*, kLanes> line{};

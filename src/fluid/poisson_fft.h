@@ -7,8 +7,14 @@
 ///   zero gradient / fixed value     REDFT11 (RODFT11 the other way round),
 ///                                                      lambda_k = (4/h^2) sin^2(pi (2k+1) / (4n))
 /// (ends are cell faces: a fixed value is reached half a cell beyond the last centre). The
-/// eigenvalues add over the three directions. Used directly for model B without exchange and as
-/// the preconditioner of the conjugate gradients for the variable-coefficient equation.
+/// eigenvalues add over the directions. When a direction is not periodic, only the other two are
+/// transformed: along the non-periodic direction with the most cells (the "line"), each
+/// transverse mode m leaves the tridiagonal system (T + lambda_m) x = r with T the 1D operator
+/// -d2/dx2 (diagonal 2/h^2, 1/h^2 at a zero-gradient end, 3/h^2 at a fixed-value end,
+/// off-diagonals -1/h^2), solved exactly by the Thomas algorithm with its factors kept per mode;
+/// the one singular mode (zero gradient at both ends of every direction) by partial sums. That
+/// replaces the longest transform by O(n) work and gives the same answer. Used as the
+/// preconditioner of the conjugate gradients for the variable-coefficient equation.
 /// Plans use FFTW_ESTIMATE and one thread, so the result does not depend on timing or threads.
 #pragma once
 

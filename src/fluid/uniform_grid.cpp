@@ -19,7 +19,9 @@
 /// equation. Every loop writes disjoint data and every sum is taken in a fixed order, so the
 /// result does not depend on the number of threads.
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <tuple>
@@ -69,6 +71,42 @@ inline int wrap_index(int i, int n) {
   if (i < 0 && i >= -n) return i + n;
   if (i >= n && i < 2 * n) return i - n;
   return ((i % n) + n) % n;
+}
+
+/// a or b as `take_a` says, by bit masks: no branch, so that loops with it vectorise.
+inline double select(bool take_a, double a, double b) {
+  const std::uint64_t mask = std::uint64_t{0} - static_cast<std::uint64_t>(take_a);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) |
+                               (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+
+/// A face's neighbours along one direction d, as pointers that move with it along a row: the
+/// same component two and one nodes back and ahead, and the four d-faces around it.
+struct Neighbours {
+  const double *back2, *back1, *ahead1, *ahead2;
+  const double *face0, *face1, *face2, *face3;
+};
+inline Neighbours neighbours(const double* u, std::size_t stride, const double* faces, std::size_t step_c,
+                             std::size_t step_d) {
+  return {u - 2 * stride, u - stride,     u + stride,     u + 2 * stride,
+          faces,          faces + step_c, faces + step_d, faces + step_c + step_d};
+}
+
+/// Direction d's diffusion and convection terms at face i of a row (Normal: d is the
+/// component's own direction, whose velocity is the face's own).
+template <bool Normal>
+inline void add_direction_terms(const Neighbours& n, const double* u, int i, double inv_2h, double& laplacian,
+                                double& convection) {
+  const double minus = n.back1[i], plus = n.ahead1[i];
+  laplacian += plus - 2.0 * u[i] + minus;
+  // The advecting d-velocity: the face's own, or the mean of the four nearest d-faces.
+  double advecting = u[i];
+  if constexpr (!Normal) advecting = 0.25 * (n.face0[i] + n.face1[i] + n.face2[i] + n.face3[i]);
+  // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from (both sides
+  // computed and one selected: the sign of the flow is a coin toss).
+  const double from_below = 3.0 * u[i] - 4.0 * minus + n.back2[i];
+  const double from_above = -3.0 * u[i] + 4.0 * plus - n.ahead2[i];
+  convection += advecting * select(advecting >= 0.0, from_below, from_above) * inv_2h;
 }
 
 /// Two interpolation nodes along one direction and their weights.
@@ -314,18 +352,20 @@ class UniformGrid final : public FluidGrid {
     set_face_void_fractions();
     const double inv_2h = 1.0 / (2.0 * h_), inv_h2 = 1.0 / (h_ * h_);
     // Row by row, with the component a compile-time constant (the loops over d unroll).
-    auto predict = [&]<int C>(std::integral_constant<int, C>) {
-      const double* u = u_[C].data();
+    auto predict = [&]<int C, bool ModelA>(std::integral_constant<int, C>, std::bool_constant<ModelA>) {
       const std::array<std::size_t, 3> stride = strides(C);
-      const double* alpha_face = alpha_face_[C].data();
-      const double* exchange = exchange_[C].data();
-      const double* exchange_velocity = exchange_velocity_[C].data();
-      double* viscous = viscous_[C].data();
-      double* star = star_[C].data();
-      double* coefficient = coefficient_[C].data();
-      const double gravity = gravity_periodic_[C];
+      const double gravity = gravity_periodic_[C], viscosity = settings_.viscosity;
       for_unknown_rows_parallel(C, [&](int first, int last, int j, int k) {
         const std::size_t row = index(C, first, j, k);
+        // The row's arrays from its first face; nothing written here is read here (__restrict
+        // lets the compiler vectorise the row).
+        const double* __restrict u = u_[C].data() + row;
+        const double* __restrict alpha_face = alpha_face_[C].data() + row;
+        const double* __restrict exchange = exchange_[C].data() + row;
+        const double* __restrict exchange_velocity = exchange_velocity_[C].data() + row;
+        double* __restrict viscous = viscous_[C].data() + row;
+        double* __restrict star = star_[C].data() + row;
+        double* __restrict coefficient = coefficient_[C].data() + row;
         // For d != C: the first of the four d-faces around the row's first face, and the steps
         // to the other three (along C and along d); along the row all of them move by one.
         std::array<const double*, 3> v{};
@@ -339,41 +379,40 @@ class UniformGrid final : public FluidGrid {
           step_c[d] = sd[C];
           step_d[d] = sd[d];
         }
-        for (int i = 0; i <= last - first; ++i) {
-          const std::size_t at = row + static_cast<std::size_t>(i);
+        // Per direction: u two and one nodes back and ahead, and the four d-faces (locals, so
+        // that the compiler sees them fixed along the row).
+        const Neighbours n0 = neighbours(u, stride[0], v[0], step_c[0], step_d[0]);
+        const Neighbours n1 = neighbours(u, stride[1], v[1], step_c[1], step_d[1]);
+        const Neighbours n2 = neighbours(u, stride[2], v[2], step_c[2], step_d[2]);
+        const int count = last - first + 1;
+        for (int i = 0; i < count; ++i) {
           double convection = 0.0, laplacian = 0.0;
-          for (int d = 0; d < 3; ++d) {
-            const double minus = u[at - stride[d]], plus = u[at + stride[d]];
-            laplacian += plus - 2.0 * u[at] + minus;
-            double advecting = u[at];
-            if (d != C) {
-              // The d-velocity averaged to this face: the four nearest d-faces.
-              const double* w = v[d] + i;
-              advecting = 0.25 * (w[0] + w[step_c[d]] + w[step_d[d]] + w[step_c[d] + step_d[d]]);
-            }
-            // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from
-            // (both sides computed and one selected: the sign of the flow is a coin toss).
-            const double from_below = 3.0 * u[at] - 4.0 * minus + u[at - 2 * stride[d]];
-            const double from_above = -3.0 * u[at] + 4.0 * plus - u[at + 2 * stride[d]];
-            const double derivative = advecting >= 0.0 ? from_below : from_above;
-            convection += advecting * derivative * inv_2h;
-          }
+          add_direction_terms<C == 0>(n0, u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 1>(n1, u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 2>(n2, u, i, inv_2h, laplacian, convection);
           laplacian *= inv_h2;
-          const double alpha = alpha_face[at];
+          const double alpha = alpha_face[i];
           const double per_alpha_rho = 1.0 / (alpha * rho);
-          const double inverse_denominator = 1.0 / (1.0 + dt * exchange[at] * per_alpha_rho);
-          viscous[at] = settings_.viscosity * laplacian;
-          star[at] = (u[at] +
-                      dt * (-convection + nu * laplacian + gravity + exchange_velocity[at] * per_alpha_rho)) *
-                     inverse_denominator;
-          const double c_face = dt / rho * inverse_denominator * (model_a ? 1.0 : 1.0 / alpha);
-          coefficient[at] = alpha * c_face;
+          const double inverse_denominator = 1.0 / (1.0 + dt * exchange[i] * per_alpha_rho);
+          viscous[i] = viscosity * laplacian;
+          star[i] =
+              (u[i] + dt * (-convection + nu * laplacian + gravity + exchange_velocity[i] * per_alpha_rho)) *
+              inverse_denominator;
+          const double c_face =
+              ModelA ? dt / rho * inverse_denominator * 1.0 : dt / rho * inverse_denominator * (1.0 / alpha);
+          coefficient[i] = alpha * c_face;
         }
       });
     };
-    predict(std::integral_constant<int, 0>{});
-    predict(std::integral_constant<int, 1>{});
-    predict(std::integral_constant<int, 2>{});
+    auto predict_all = [&](auto model) {
+      predict(std::integral_constant<int, 0>{}, model);
+      predict(std::integral_constant<int, 1>{}, model);
+      predict(std::integral_constant<int, 2>{}, model);
+    };
+    if (model_a)
+      predict_all(std::true_type{});
+    else
+      predict_all(std::false_type{});
     set_boundary_faces(star_);
     // A periodic direction's hi face is its lo face.
     for (int d = 0; d < 3; ++d)
@@ -785,6 +824,17 @@ class UniformGrid final : public FluidGrid {
     });
   }
 
+  /// y = -div(beta grad x) as apply_operator, returning x . y (summed as ordered_sum sums).
+  double apply_operator_dot(const std::vector<double>& x, std::vector<double>& y) const {
+    return ordered_sum(cells(), [&](std::size_t i) {
+      const std::uint32_t* nb = &neighbour_[6 * i];
+      const double* w = &weight_[6 * i];
+      y[i] = diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
+                                    w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+      return x[i] * y[i];
+    });
+  }
+
   /// Solves -div(beta grad p') = -rhs for p_ by conjugate gradients, preconditioned with the
   /// FFT solve for the mean coefficient, from the previous pressure.
   void solve_pressure(std::vector<double>& rhs, FluidStepReport& report, long long step) {
@@ -833,8 +883,7 @@ class UniformGrid final : public FluidGrid {
       double rz = dot_product(r, z);
       while (iteration < settings_.max_iterations) {
         ++iteration;
-        apply_operator(direction, q);
-        const double curvature = dot_product(direction, q);
+        const double curvature = apply_operator_dot(direction, q);
         if (!(curvature > 0.0)) break;
         const double step_length = rz / curvature;
         residual = std::sqrt(ordered_sum(n, [&](std::size_t i) {
