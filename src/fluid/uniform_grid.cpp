@@ -184,6 +184,7 @@ class UniformGrid final : public FluidGrid {
                           std::string(1, "xyz"[d]));
     }
     h_ = settings_.cell;
+    inv_h_ = 1.0 / h_;
     for (int d = 0; d < 3; ++d) {
       inside_box_[static_cast<std::size_t>(2 * d)] = lo_[d] > domain.lo[d] + 1e-9 * domain.length(d);
       inside_box_[static_cast<std::size_t>(2 * d + 1)] = hi_[d] < domain.hi[d] - 1e-9 * domain.length(d);
@@ -483,10 +484,10 @@ class UniformGrid final : public FluidGrid {
           double gradient = 0.0;
           if (along > 0 && along < n_[c]) {
             const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-            gradient = (p_[above] - p_[above - cell_step]) / h_;
+            gradient = (p_[above] - p_[above - cell_step]) * inv_h_;
           } else if (periodic) {
             const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-            gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) / h_;
+            gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) * inv_h_;
           } else {  // an outflow face: against its fixed pressure, half a cell away
             const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
                                                    j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
@@ -1027,7 +1028,7 @@ class UniformGrid final : public FluidGrid {
   [[nodiscard]] ParticleStencils particle_stencils(const Vec3& x) const {
     ParticleStencils out;
     for (int d = 0; d < 3; ++d) {
-      const double position = (x[d] - lo_[d]) / h_ + kGhost;
+      const double position = (x[d] - lo_[d]) * inv_h_ + kGhost;
       // Interior faces only: an outflow face takes its velocity from its neighbour and no
       // exchange, so no drag may be spread onto it.
       const bool periodic = faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic;
@@ -1102,12 +1103,13 @@ class UniformGrid final : public FluidGrid {
     std::array<std::array<int, 2>, 3> cell{};
     std::array<std::array<double, 2>, 3> share{};
     const double r = 0.5 * particle.diameter;
+    const double inverse_4r3 = 1.0 / (4.0 * r * r * r);
     for (int d = 0; d < 3; ++d) {
-      const double position = (particle.x[d] - lo_[d]) / h_;
+      const double position = (particle.x[d] - lo_[d]) * inv_h_;
       const int home = static_cast<int>(std::floor(position));
       // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
       const int plane = home + static_cast<int>(position - home >= 0.5);  // branch-free: a coin toss
-      const double below = sphere_fraction_below((plane - position) * h_, r);
+      const double below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
       cell[d] = {plane - 1, plane};
       share[d] = {below, 1.0 - below};
       for (int side = 0; side < 2; ++side) {
@@ -1161,13 +1163,13 @@ class UniformGrid final : public FluidGrid {
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
   /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r.
   /// (Clamping zeta to [-r, r] gives exactly 0 and 1 there, without a branch.)
-  static double sphere_fraction_below(double zeta, double r) {
+  static double sphere_fraction_below(double zeta, double r, double inverse_4r3) {
     const double z = std::min(std::max(zeta, -r), r);
-    return (z + r) * (z + r) * (2.0 * r - z) / (4.0 * r * r * r);
+    return (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3;
   }
 
   std::array<int, 3> n_{};
-  double h_ = 0.0;
+  double h_ = 0.0, inv_h_ = 0.0;      ///< cell edge and its inverse
   std::array<bool, 6> inside_box_{};  ///< per face: a face of a region grid inside the box
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
