@@ -153,7 +153,7 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
                  fixed_hi = ends[line_axis_][1] == PressureEnd::FixedValue;
       if (lambda <= 0.0 && !fixed_lo && !fixed_hi) {
         singular_ = true;
-        singular_mode_ = mode;  // solved by summation (see solve)
+        singular_mode_ = mode;  // solved by partial sums (see solve_lines)
         continue;
       }
       double previous = 0.0;  // elimination factor of the row before

@@ -358,8 +358,8 @@ class UniformGrid final : public FluidGrid {
       const double gravity = gravity_periodic_[C], viscosity = settings_.viscosity;
       for_unknown_rows_parallel(C, [&](int first, int last, int j, int k) {
         const std::size_t row = index(C, first, j, k);
-        // The row's arrays from its first face; nothing written here is read here (__restrict
-        // lets the compiler vectorise the row).
+        // The row's arrays from its first face (__restrict: nothing written in the row is read
+        // in it).
         const double* __restrict u = u_[C].data() + row;
         const double* __restrict alpha_face = alpha_face_[C].data() + row;
         const double* __restrict exchange = exchange_[C].data() + row;
@@ -399,8 +399,7 @@ class UniformGrid final : public FluidGrid {
           star[i] =
               (u[i] + dt * (-convection + nu * laplacian + gravity + exchange_velocity[i] * per_alpha_rho)) *
               inverse_denominator;
-          const double c_face =
-              ModelA ? dt / rho * inverse_denominator * 1.0 : dt / rho * inverse_denominator * (1.0 / alpha);
+          const double c_face = dt / rho * inverse_denominator * (ModelA ? 1.0 : 1.0 / alpha);
           coefficient[i] = alpha * c_face;
         }
       });
@@ -1161,11 +1160,12 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
-  /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r.
-  /// (Clamping zeta to [-r, r] gives exactly 0 and 1 there, without a branch.)
+  /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r; inverse_4r3 is
+  /// 1 / (4 r^3). Without a branch (which side of the sphere the plane falls is a coin toss):
+  /// zeta clamped to [-r, r] gives exactly 0 at -r, and the selection exactly 1 from r on.
   static double sphere_fraction_below(double zeta, double r, double inverse_4r3) {
     const double z = std::min(std::max(zeta, -r), r);
-    return (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3;
+    return select(zeta >= r, 1.0, (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3);
   }
 
   std::array<int, 3> n_{};
