@@ -367,30 +367,27 @@ class UniformGrid final : public FluidGrid {
         double* __restrict viscous = viscous_[C].data() + row;
         double* __restrict star = star_[C].data() + row;
         double* __restrict coefficient = coefficient_[C].data() + row;
-        // For d != C: the first of the four d-faces around the row's first face, and the steps
-        // to the other three (along C and along d); along the row all of them move by one.
-        std::array<const double*, 3> v{};
-        std::array<std::size_t, 3> step_c{}, step_d{};
+        // Per direction d: u two and one nodes back and ahead, and for d != C the four d-faces
+        // around the row's first face (the first, then along C, along d, and both); along the
+        // row all of them move by one.
+        std::array<Neighbours, 3> n{};
         for (int d = 0; d < 3; ++d) {
-          if (d == C) continue;
-          std::array<int, 3> node{first, j, k};
-          node[C] -= 1;
-          const std::array<std::size_t, 3> sd = strides(d);
-          v[d] = u_[d].data() + index(d, node[0], node[1], node[2]);
-          step_c[d] = sd[C];
-          step_d[d] = sd[d];
+          const double* faces = nullptr;
+          std::array<std::size_t, 3> sd{};
+          if (d != C) {
+            std::array<int, 3> node{first, j, k};
+            node[C] -= 1;
+            sd = strides(d);
+            faces = u_[d].data() + index(d, node[0], node[1], node[2]);
+          }
+          n[d] = neighbours(u, stride[d], faces, sd[C], sd[d]);
         }
-        // Per direction: u two and one nodes back and ahead, and the four d-faces (locals, so
-        // that the compiler sees them fixed along the row).
-        const Neighbours n0 = neighbours(u, stride[0], v[0], step_c[0], step_d[0]);
-        const Neighbours n1 = neighbours(u, stride[1], v[1], step_c[1], step_d[1]);
-        const Neighbours n2 = neighbours(u, stride[2], v[2], step_c[2], step_d[2]);
         const int count = last - first + 1;
         for (int i = 0; i < count; ++i) {
           double convection = 0.0, laplacian = 0.0;
-          add_direction_terms<C == 0>(n0, u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 1>(n1, u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 2>(n2, u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 0>(n[0], u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 1>(n[1], u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 2>(n[2], u, i, inv_2h, laplacian, convection);
           laplacian *= inv_h2;
           const double alpha = alpha_face[i];
           const double per_alpha_rho = 1.0 / (alpha * rho);
@@ -812,25 +809,25 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  /// y = -div(beta grad x) by the stencil of build_operator.
+  /// Row i of -div(beta grad x) by the stencil of build_operator.
+  [[nodiscard]] double operator_row(const std::vector<double>& x, std::size_t i) const {
+    const std::uint32_t* nb = &neighbour_[6 * i];
+    const double* w = &weight_[6 * i];
+    return diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
+                                  w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+  }
+
+  /// y = -div(beta grad x).
   void apply_operator(const std::vector<double>& x, std::vector<double>& y) const {
-    const auto n = static_cast<std::ptrdiff_t>(cells());
-    parallel_for(n, 16384, [&](std::ptrdiff_t ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      const std::uint32_t* nb = &neighbour_[6 * i];
-      const double* w = &weight_[6 * i];
-      y[i] = diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
-                                    w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+    parallel_for(static_cast<std::ptrdiff_t>(cells()), 16384, [&](std::ptrdiff_t i) {
+      y[static_cast<std::size_t>(i)] = operator_row(x, static_cast<std::size_t>(i));
     });
   }
 
-  /// y = -div(beta grad x) as apply_operator, returning x . y (summed as ordered_sum sums).
+  /// y = -div(beta grad x), returning x . y (summed as ordered_sum sums).
   double apply_operator_dot(const std::vector<double>& x, std::vector<double>& y) const {
     return ordered_sum(cells(), [&](std::size_t i) {
-      const std::uint32_t* nb = &neighbour_[6 * i];
-      const double* w = &weight_[6 * i];
-      y[i] = diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
-                                    w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+      y[i] = operator_row(x, i);
       return x[i] * y[i];
     });
   }
