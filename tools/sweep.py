@@ -240,6 +240,13 @@ def main(argv):
                 print("sweep: %s is being run by another sweep, skipped" % name, flush=True)
                 total -= 1
                 continue
+            # A sweep that finished the case between the check and the claim wrote its row before
+            # it released the claim: read the table again now that the claim is ours.
+            if (float(text), water) in finished_cases(table):
+                release(folder)
+                print("sweep: %s was finished by another sweep, skipped" % name, flush=True)
+                total -= 1
+                continue
             command = [talus, "-in", script, "-var", "a", text, "-var", "water", str(water), "-var", "out", folder,
                        "-log", os.path.join(folder, "log.talus"), "-screen", os.path.join(folder, "screen.txt")]
             process = subprocess.Popen(command + extra, cwd=os.path.dirname(script), env=environment,
@@ -250,9 +257,9 @@ def main(argv):
         for process in [p for p in running if p.poll() is not None]:
             name, folder, start = running.pop(process)
             wall = time.time() - start
-            release(folder)
             finished += 1
             if process.returncode != 0:
+                release(folder)
                 failures += 1
                 print("sweep: FAILED %s (exit %d after %s): %s" %
                       (name, process.returncode, format_seconds(wall), last_error(os.path.join(folder, "screen.txt"))),
@@ -264,6 +271,8 @@ def main(argv):
                 failures += 1
                 print("sweep: FAILED %s: %s" % (name, error), flush=True)
                 continue
+            finally:
+                release(folder)  # after the row is in the table (see the check after claim)
             print("sweep: finished %s in %s (%d of %d): runout %s, h_f/l_i %s, at rest %s" %
                   (name, format_seconds(wall), finished, total, row.get("runout"), row.get("hf_li"),
                    row.get("at_rest")), flush=True)

@@ -17,14 +17,18 @@ constexpr double kPi = std::numbers::pi;
 /// Di Felice (1994), Jing et al. (2018) Eqs. A5 to A7 with the model-A exponent (2 - chi):
 ///   F = (1/8) C_d rho pi d^2 alpha^(2-chi) w^2,  C_d = (0.63 + 4.8 / sqrt(Re))^2,
 ///   chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2),  Re = alpha rho d w / mu.
-/// C_d w is written (0.63 sqrt(w) + 4.8 sqrt(mu / (alpha rho d)))^2, finite at w = 0.
+/// C_d w is written (0.63 sqrt(w) + 4.8 sqrt(mu / (alpha rho d)))^2, finite at w = 0; log10 Re
+/// is ln Re / ln 10 and alpha^(2-chi) is exp((2 - chi) ln alpha) (two logarithms and two
+/// exponentials, cheaper than log10 and pow, within a few units of the last place).
 double di_felice(const DragInput& in) {
   const double a = in.void_fraction;
   const double re = a * in.density * in.diameter * in.slip / in.viscosity;
-  const double chi = re > 0.0 ? 3.7 - 0.65 * std::exp(-0.5 * std::pow(1.5 - std::log10(re), 2)) : 3.7;
+  const double log10_re = std::log(re) * (1.0 / std::numbers::ln10);
+  const double chi = re > 0.0 ? 3.7 - 0.65 * std::exp(-0.5 * (1.5 - log10_re) * (1.5 - log10_re)) : 3.7;
   const double root =
       0.63 * std::sqrt(in.slip) + 4.8 * std::sqrt(in.viscosity / (a * in.density * in.diameter));
-  return 0.125 * root * root * in.density * kPi * in.diameter * in.diameter * std::pow(a, 2.0 - chi);
+  return 0.125 * root * root * in.density * kPi * in.diameter * in.diameter *
+         std::exp((2.0 - chi) * std::log(a));
 }
 
 /// Gidaspow (1994): Ergun below alpha = 0.8, Wen & Yu above, as the exchange coefficient per

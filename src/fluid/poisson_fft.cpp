@@ -75,6 +75,8 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   buffer_.reset(fftw_alloc_real(size_));
   if (!buffer_) throw std::bad_alloc();
   // The line direction: the non-periodic direction with the most cells (none: all periodic).
+  // (Another choice can be cheaper: on 60 x 25 x 4 cells with walls in x and y, lines along y
+  // transform faster, but with an outflow end in x the mixed-end transform along x costs more.)
   for (int d = 0; d < 3; ++d)
     if (ends[d][0] != PressureEnd::Periodic && cells[d] >= 2 &&
         (line_axis_ < 0 || cells[d] > cells[static_cast<std::size_t>(line_axis_)]))
@@ -135,6 +137,7 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   line_length_ = cells[line_axis_];
   line_stride_ = static_cast<std::size_t>(stride[line_axis_]);
   modes_ = static_cast<std::size_t>(cells[a]) * cells[b];
+  row_modes_ = static_cast<std::size_t>(cells[a]);  // a is x unless the lines run along x
   line_start_.resize(modes_);
   const double inv_h2 = 1.0 / (h * h);
   const double normalisation = axes[a].normalisation * axes[b].normalisation;
@@ -214,8 +217,46 @@ void PoissonFft::solve_lines(double* data, double scale) {
     x_mean /= static_cast<double>(length);
     for (auto& value : singular_line_) value -= x_mean;
   }
-  // Forward elimination, then back substitution, 16 lines at a time (independent chains):
+  // Forward elimination, then back substitution:
   //   y_i = (r_i + y_{i-1} / h^2) / pivot_i,  x_i = y_i - c'_i x_{i+1}.
+  if (line_axis_ != 0) {
+    // Lines across x: the lines of one row of x modes lie side by side, a row of them at a time.
+    for (std::size_t first = 0; first < modes_; first += row_modes_)
+      solve_line_row(data + line_start_[first], first, scale);
+  } else {
+    solve_lines_along_x(data, scale);
+  }
+  if (singular_) {
+    double* line = data + line_start_[singular_mode_];
+    for (std::size_t i = 0; i < length; ++i) line[i * line_stride_] = singular_line_[i];
+  }
+}
+
+void PoissonFft::solve_line_row(double* __restrict row, std::size_t first_mode, double scale) const {
+  const auto length = static_cast<std::size_t>(line_length_);
+  const std::size_t count = row_modes_, stride = line_stride_, modes = modes_;
+  const double coupling = line_coupling_;
+  const double* __restrict inverse = pivot_inverse_.data() + first_mode;
+  const double* __restrict factor = elimination_.data() + first_mode;
+  for (std::size_t q = 0; q < count; ++q) row[q] = row[q] * scale * inverse[q];
+  for (std::size_t i = 1; i < length; ++i) {
+    double* __restrict here = row + i * stride;
+    const double* __restrict before = here - stride;
+    const double* __restrict inverse_i = inverse + i * modes;
+    for (std::size_t q = 0; q < count; ++q) here[q] = (here[q] * scale + coupling * before[q]) * inverse_i[q];
+  }
+  for (std::size_t i = length - 1; i-- > 0;) {
+    double* __restrict here = row + i * stride;
+    const double* __restrict after = here + stride;
+    const double* __restrict factor_i = factor + i * modes;
+    for (std::size_t q = 0; q < count; ++q) here[q] -= factor_i[q] * after[q];
+  }
+}
+
+void PoissonFft::solve_lines_along_x(double* data, double scale) const {
+  const auto length = static_cast<std::size_t>(line_length_);
+  const double coupling = line_coupling_;
+  // 16 lines at a time (independent chains).
   constexpr std::size_t kLanes = 16;
   for (std::size_t first = 0; first < modes_; first += kLanes) {
     const std::size_t lanes = std::min(kLanes, modes_ - first);
@@ -233,10 +274,6 @@ void PoissonFft::solve_lines(double* data, double scale) {
       const std::size_t here = i * line_stride_;
       for (std::size_t q = 0; q < lanes; ++q) line[q][here] -= factor[q] * line[q][here + line_stride_];
     }
-  }
-  if (singular_) {
-    double* line = data + line_start_[singular_mode_];
-    for (std::size_t i = 0; i < length; ++i) line[i * line_stride_] = singular_line_[i];
   }
 }
 

@@ -53,6 +53,11 @@ class PoissonFft {
   std::unique_ptr<fftw_plan_s, PlanDeleter> forward_, backward_;
   /// The line solves of the transformed field, its values first multiplied by `scale`.
   void solve_lines(double* data, double scale);
+  /// The Thomas solves of one row of row_modes_ lines that lie side by side (lines across x),
+  /// from the row's first value and first mode.
+  void solve_line_row(double* row, std::size_t first_mode, double scale) const;
+  /// The Thomas solves of all lines when they run along x.
+  void solve_lines_along_x(double* data, double scale) const;
 
   std::vector<double> inverse_eigenvalue_;  ///< all periodic: 1 / (lambda * normalisation), 0 for lambda = 0
   bool singular_ = false;
@@ -61,6 +66,7 @@ class PoissonFft {
   int line_length_ = 0;                              ///< cells along it
   std::size_t line_stride_ = 0;                      ///< index step along it
   std::size_t modes_ = 0;                            ///< transverse modes (lines)
+  std::size_t row_modes_ = 0;                        ///< modes along the first transverse direction
   std::size_t singular_mode_ = SIZE_MAX;             ///< the line whose system is singular, if any
   double line_scale_ = 1.0;                          ///< 1 / the transforms' normalisation
   double line_coupling_ = 0.0;                       ///< 1/h^2, the off-diagonal

@@ -44,10 +44,18 @@ constexpr int kGhost = 2;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
 
-/// Sum of f(i) for i < n in a fixed order whatever the thread count: blocks of kSumBlock in
-/// parallel, then the block sums in order.
+/// Sum of f(i) for begin <= i < end, in order.
 template <class F>
-double ordered_sum(std::size_t n, F f) {
+double sequential_sum(std::size_t begin, std::size_t end, F&& f) {
+  double sum = 0.0;
+  for (std::size_t i = begin; i < end; ++i) sum += f(i);
+  return sum;
+}
+
+/// Sum over the blocks [begin, end) of kSumBlock items of n of block_sum(begin, end), the
+/// blocks in parallel and their sums added in order: a fixed order whatever the thread count.
+template <class F>
+double ordered_block_sum(std::size_t n, F&& block_sum) {
   const std::size_t blocks = (n + kSumBlock - 1) / kSumBlock;
   // The block sums on the stack for the usual small grid (no allocation per sum).
   std::array<double, 64> small{};
@@ -56,13 +64,19 @@ double ordered_sum(std::size_t n, F f) {
   const auto count = static_cast<std::ptrdiff_t>(blocks);
   parallel_for(count, 2, [&](std::ptrdiff_t b) {
     const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock, end = std::min(n, begin + kSumBlock);
-    double s = 0.0;
-    for (std::size_t i = begin; i < end; ++i) s += f(i);
-    partial[b] = s;
+    partial[b] = block_sum(begin, end);
   });
   double total = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) total += partial[b];
   return total;
+}
+
+/// Sum of f(i) for i < n in a fixed order whatever the thread count (ordered_block_sum of
+/// sequential sums; f is called for ascending i within a block).
+template <class F>
+double ordered_sum(std::size_t n, F f) {
+  return ordered_block_sum(n,
+                           [&](std::size_t begin, std::size_t end) { return sequential_sum(begin, end, f); });
 }
 
 /// i brought into [0, n) along a periodic direction (no division for the usual one-off case).
@@ -107,6 +121,19 @@ inline void add_direction_terms(const Neighbours& n, const double* u, int i, dou
   const double from_below = 3.0 * u[i] - 4.0 * minus + n.back2[i];
   const double from_above = -3.0 * u[i] + 4.0 * plus - n.ahead2[i];
   convection += advecting * select(advecting >= 0.0, from_below, from_above) * inv_2h;
+}
+
+/// Cells [begin, end) of a row of y = -div(beta grad x) away from the row's ends (see
+/// UniformGrid::apply_operator_cells; restrict parameters, so that the loop vectorises).
+void operator_row_inner(double* __restrict y, const double* __restrict diagonal, const double* __restrict x,
+                        const double* __restrict x_ylo, const double* __restrict x_yhi,
+                        const double* __restrict x_zlo, const double* __restrict x_zhi,
+                        const double* __restrict wx, const double* __restrict wy,
+                        const double* __restrict wy_hi, const double* __restrict wz,
+                        const double* __restrict wz_hi, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i)
+    y[i] = diagonal[i] * x[i] - (wx[i] * x[i - 1] + wx[i + 1] * x[i + 1] + wy[i] * x_ylo[i] +
+                                 wy_hi[i] * x_yhi[i] + wz[i] * x_zlo[i] + wz_hi[i] * x_zhi[i]);
 }
 
 /// Two interpolation nodes along one direction and their weights.
@@ -431,37 +458,46 @@ class UniformGrid final : public FluidGrid {
           coefficient_[d][index(d, i, j, k)] = alpha * dt / rho * (model_a ? 1.0 : 1.0 / alpha);
         });
       }
-    // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across).
+    // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across),
+    // by rows of cells along x (the faces of every component then step by one along the row).
     std::vector<double>& rhs = scratch_[5];
     rhs.assign(cells(), 0.0);
-    const auto nz = static_cast<std::ptrdiff_t>(n_[2]);
-    parallel_for(nz, 2, [&](std::ptrdiff_t k) {
-      for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0; i < n_[0]; ++i) {
-          const std::array<int, 3> cell{i, j, static_cast<int>(k)};
-          double divergence = 0.0;
-          for (int d = 0; d < 3; ++d) {
-            std::array<int, 3> lo{i + kGhost, j + kGhost, static_cast<int>(k) + kGhost}, hi = lo;
-            hi[d] += 1;
-            const std::size_t a = index(d, lo[0], lo[1], lo[2]), b = index(d, hi[0], hi[1], hi[2]);
-            divergence += alpha_face_[d][b] * star_[d][b] - alpha_face_[d][a] * star_[d][a];
-          }
-          const std::size_t at = cell_index(cell);
-          double value = divergence / h_ + (alpha_next_[at] - alpha_[at]) / dt;
-          for (int d = 0; d < 3; ++d)
-            for (int s = 0; s < 2; ++s) {
-              if (faces_[2 * d + s].kind != FaceKind::Outflow) continue;
-              if (cell[d] != (s == 0 ? 0 : n_[d] - 1)) continue;
-              std::array<int, 3> face{i + kGhost, j + kGhost, static_cast<int>(k) + kGhost};
-              face[d] += s;
-              value -= 2.0 * coefficient_[d][index(d, face[0], face[1], face[2])] *
-                       outflow_pressure(2 * d + s) / (h_ * h_);
-            }
-          rhs[at] = value;
-        }
+    const double inv_dt = 1.0 / dt;
+    const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
+    parallel_for(static_cast<std::ptrdiff_t>(rows), 8, [&](std::ptrdiff_t row_index) {
+      const int j = static_cast<int>(static_cast<std::size_t>(row_index) % static_cast<std::size_t>(n_[1]));
+      const int k = static_cast<int>(static_cast<std::size_t>(row_index) / static_cast<std::size_t>(n_[1]));
+      const std::size_t row = cell_index({0, j, k});
+      std::array<const double*, 3> alpha_lo{}, star_lo{};
+      std::array<std::size_t, 3> up{};  // from a cell's lo face to its hi face
+      for (int d = 0; d < 3; ++d) {
+        const std::size_t first = index(d, kGhost, j + kGhost, k + kGhost);
+        alpha_lo[d] = alpha_face_[d].data() + first;
+        star_lo[d] = star_[d].data() + first;
+        up[d] = strides(d)[d];
+      }
+      const double* alpha_new = alpha_next_.data() + row;
+      const double* alpha_old = alpha_.data() + row;
+      double* out = rhs.data() + row;
+      for (int i = 0; i < n_[0]; ++i) {
+        double divergence = 0.0;
+        for (int d = 0; d < 3; ++d)
+          divergence += alpha_lo[d][i + up[d]] * star_lo[d][i + up[d]] - alpha_lo[d][i] * star_lo[d][i];
+        out[i] = divergence * inv_h_ + (alpha_new[i] - alpha_old[i]) * inv_dt;
+      }
     });
+    for (int d = 0; d < 3; ++d)
+      for (int s = 0; s < 2; ++s) {
+        if (faces_[2 * d + s].kind != FaceKind::Outflow) continue;
+        const double pressure = outflow_pressure(2 * d + s);
+        for_boundary_face(d, s, [&](int i, int j, int k) {
+          std::array<int, 3> cell{i - kGhost, j - kGhost, k - kGhost};
+          cell[d] -= s;  // the cell inside the face
+          rhs[cell_index(cell)] -= 2.0 * coefficient_[d][index(d, i, j, k)] * pressure / (h_ * h_);
+        });
+      }
     solve_pressure(rhs, report, step);
-    // Corrector: u = u* - c grad p' on the unknown faces, row by row.
+    // Corrector: u = u* - c grad p' on the unknown faces, row by row (c = coefficient / alpha).
     bool finite = true;
     for (int c = 0; c < 3; ++c) {
       const std::size_t cell_step = cell_stride(c);
@@ -471,30 +507,51 @@ class UniformGrid final : public FluidGrid {
       const double* alpha_face = alpha_face_[c].data();
       double* gradient_out = pressure_gradient_[c].data();
       double* u = u_[c].data();
+      // grad p' on face (i, j, k) (padded) of component c, whose number along c is `along`.
+      auto boundary_gradient = [&](int i, int j, int k, int along) {
+        if (periodic) {
+          const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
+          return (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) * inv_h_;
+        }
+        // An outflow face: against its fixed pressure, half a cell away.
+        const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
+                                               j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
+                                               k - kGhost - (along == n_[c] && c == 2 ? 1 : 0)});
+        const double outside = outflow_pressure(2 * c + (along == 0 ? 0 : 1));
+        return 2.0 * (along == 0 ? p_[inside] - outside : outside - p_[inside]) / h_;
+      };
       for_unknown_rows(c, [&](int first, int last, int j, int k) {
         const std::size_t row = index(c, first, j, k);
-        for (int i = first; i <= last; ++i) {
-          const std::size_t at = row + static_cast<std::size_t>(i - first);
-          const std::array<int, 3> ijk{i, j, k};
-          const int along = ijk[c] - kGhost;  // face number along c: between cells along-1 and along
-          double gradient = 0.0;
-          if (along > 0 && along < n_[c]) {
-            const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-            gradient = (p_[above] - p_[above - cell_step]) * inv_h_;
-          } else if (periodic) {
-            const std::size_t above = cell_index({i - kGhost, j - kGhost, k - kGhost});
-            gradient = (p_[above] - p_[above + (static_cast<std::size_t>(n_[c]) - 1) * cell_step]) * inv_h_;
-          } else {  // an outflow face: against its fixed pressure, half a cell away
-            const std::size_t inside = cell_index({i - kGhost - (along == n_[c] && c == 0 ? 1 : 0),
-                                                   j - kGhost - (along == n_[c] && c == 1 ? 1 : 0),
-                                                   k - kGhost - (along == n_[c] && c == 2 ? 1 : 0)});
-            const double outside = outflow_pressure(2 * c + (along == 0 ? 0 : 1));
-            gradient = 2.0 * (along == 0 ? p_[inside] - outside : outside - p_[inside]) / h_;
-          }
+        const int count = last - first + 1;
+        // The interior faces of the row: those between two cells along c.
+        int inner_first = 0, inner_last = count - 1;
+        if (c == 0) {
+          inner_first = std::max(0, kGhost + 1 - first);
+          inner_last = std::min(count - 1, kGhost + n_[0] - 1 - first);
+        } else {
+          const int along = (c == 1 ? j : k) - kGhost;
+          if (!(along > 0 && along < n_[c])) inner_first = count;  // a row on a boundary face
+        }
+        auto store = [&](int i, double gradient) {
+          const std::size_t at = row + static_cast<std::size_t>(i);
           gradient_out[at] = gradient;
           const double value = star[at] - coefficient[at] / alpha_face[at] * gradient;
           u[at] = value;
           finite = finite && std::isfinite(value);
+        };
+        for (int i = 0; i < count; ++i) {
+          if (i == inner_first && inner_first <= inner_last) {
+            // p' of the cells above and below the row's interior faces.
+            const std::array<int, 3> face{first + i, j, k};
+            const double* above =
+                p_.data() + cell_index({face[0] - kGhost, face[1] - kGhost, face[2] - kGhost});
+            const double* below = above - cell_step;
+            for (int m = 0; m <= inner_last - inner_first; ++m) store(i + m, (above[m] - below[m]) * inv_h_);
+            i = inner_last;
+            continue;
+          }
+          const std::array<int, 3> ijk{first + i, j, k};
+          store(i, boundary_gradient(ijk[0], ijk[1], ijk[2], ijk[c] - kGhost));
         }
       });
     }
@@ -759,14 +816,15 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// The 7-point stencil of -div(beta grad p) with homogeneous boundaries, from coefficient_:
-  /// for each cell its six neighbours and face coefficients (zero across a wall, the wrapped
-  /// cell across a periodic face) and the diagonal (which counts 2 beta at an outflow face).
+  /// per cell and direction the coupling beta / h^2 across its lo face (zero across a wall or
+  /// an outflow face; across a periodic face, to the wrapped cell), and the diagonal (which
+  /// counts 2 beta at an outflow face). The coupling across a cell's hi face is its
+  /// neighbour's lo coupling (across a periodic box face, that of the cell at the other end).
   void build_operator() {
     const std::size_t n = cells();
     const double inv_h2 = 1.0 / (h_ * h_);
     if (slot_face_.size() != 6 * n) {
-      // The neighbours and the faces between, fixed for the grid and its face conditions.
-      neighbour_.assign(6 * n, 0);
+      // The faces around each cell and their kinds, fixed for the grid and its face conditions.
       slot_face_.assign(6 * n, 0);
       slot_kind_.assign(6 * n, 0);
       for (int k = 0; k < n_[2]; ++k)
@@ -780,21 +838,19 @@ class UniformGrid final : public FluidGrid {
                 std::array<int, 3> face{i + kGhost, j + kGhost, k + kGhost};
                 face[d] += s;
                 slot_face_[slot] = static_cast<std::uint32_t>(index(d, face[0], face[1], face[2]));
-                std::array<int, 3> other = cell;
-                other[d] += s == 0 ? -1 : 1;
-                neighbour_[slot] = static_cast<std::uint32_t>(at);
-                if (other[d] < 0 || other[d] >= n_[d]) {
-                  const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
-                  if (kind == FaceKind::Outflow) slot_kind_[slot] = 2;
-                  if (kind != FaceKind::Periodic) continue;
-                  other[d] = (other[d] + n_[d]) % n_[d];
-                }
-                neighbour_[slot] = static_cast<std::uint32_t>(cell_index(other));
-                slot_kind_[slot] = 1;
+                const int other = cell[d] + (s == 0 ? -1 : 1);
+                const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
+                if (other >= 0 && other < n_[d])
+                  slot_kind_[slot] = 1;
+                else if (kind == FaceKind::Periodic)
+                  slot_kind_[slot] = 1;
+                else if (kind == FaceKind::Outflow)
+                  slot_kind_[slot] = 2;
               }
           }
-      weight_.assign(6 * n, 0.0);
+      for (auto& w : lo_weight_) w.assign(n, 0.0);
       diagonal_.assign(n, 0.0);
+      zero_row_.assign(static_cast<std::size_t>(n_[0]), 0.0);
     }
     for (std::size_t at = 0; at < n; ++at) {
       double diagonal = 0.0;
@@ -802,33 +858,80 @@ class UniformGrid final : public FluidGrid {
         for (std::size_t m = 6 * at + 2 * d; m < 6 * at + 2 * d + 2; ++m) {
           const double beta = coefficient_[d][slot_face_[m]] * inv_h2;
           const bool neighbour = slot_kind_[m] == 1;
-          weight_[m] = neighbour ? beta : 0.0;
+          if (m == 6 * at + 2 * d) lo_weight_[d][at] = neighbour ? beta : 0.0;
           diagonal += neighbour ? beta : (slot_kind_[m] == 2 ? 2.0 * beta : 0.0);
         }
       diagonal_[at] = diagonal;
     }
   }
 
-  /// Row i of -div(beta grad x) by the stencil of build_operator.
-  [[nodiscard]] double operator_row(const std::vector<double>& x, std::size_t i) const {
-    const std::uint32_t* nb = &neighbour_[6 * i];
-    const double* w = &weight_[6 * i];
-    return diagonal_[i] * x[i] - (w[0] * x[nb[0]] + w[1] * x[nb[1]] + w[2] * x[nb[2]] + w[3] * x[nb[3]] +
-                                  w[4] * x[nb[4]] + w[5] * x[nb[5]]);
+  /// y = -div(beta grad x) on the cells [begin, end), by pieces of x rows: along y and z the
+  /// neighbours are whole rows (the wrapped row across a periodic face, the row itself with
+  /// coupling zero at a wall), along x the next cells. The six couplings are added in the
+  /// order x lo, x hi, y lo, y hi, z lo, z hi.
+  void apply_operator_cells(const double* x, double* y, std::size_t begin, std::size_t end) const {
+    const auto nx = static_cast<std::size_t>(n_[0]), ny = static_cast<std::size_t>(n_[1]),
+               nz = static_cast<std::size_t>(n_[2]);
+    const std::size_t plane = nx * ny;
+    const bool periodic_x = faces_[0].kind == FaceKind::Periodic,
+               periodic_y = faces_[2].kind == FaceKind::Periodic,
+               periodic_z = faces_[4].kind == FaceKind::Periodic;
+    const double *wx = lo_weight_[0].data(), *wy = lo_weight_[1].data(), *wz = lo_weight_[2].data();
+    const double* diagonal = diagonal_.data();
+    std::size_t at = begin;
+    while (at < end) {
+      const std::size_t row = at / nx, row_start = row * nx, j = row % ny, k = row / ny;
+      const std::size_t first = at - row_start, last = std::min(nx, end - row_start);  // [first, last)
+      // The neighbouring rows and their lo couplings (the row's hi couplings).
+      auto below = [&](std::size_t c, std::size_t count, std::size_t step, bool periodic) {
+        return c > 0 ? row_start - step : periodic ? row_start + (count - 1) * step : row_start;
+      };
+      auto above = [&](std::size_t c, std::size_t count, std::size_t step, bool periodic) {
+        return c + 1 < count ? row_start + step : periodic ? row_start - (count - 1) * step : row_start;
+      };
+      const std::size_t y_lo = below(j, ny, nx, periodic_y), y_hi = above(j, ny, nx, periodic_y);
+      const std::size_t z_lo = below(k, nz, plane, periodic_z), z_hi = above(k, nz, plane, periodic_z);
+      const double* __restrict xr = x + row_start;
+      const double* __restrict x_ylo = x + y_lo, * __restrict x_yhi = x + y_hi, * __restrict x_zlo = x + z_lo, * __restrict x_zhi = x + z_hi;
+      const double* __restrict wxr = wx + row_start, * __restrict wyr = wy + row_start, * __restrict wzr = wz + row_start;
+      const double* __restrict wy_hi = j + 1 < ny || periodic_y ? wy + y_hi : zero_row_.data();
+      const double* __restrict wz_hi = k + 1 < nz || periodic_z ? wz + z_hi : zero_row_.data();
+      const double* __restrict dr = diagonal + row_start;
+      double* __restrict yr = y + row_start;
+      // A row's two end cells: their x neighbours across the box faces.
+      auto end_cell = [&](std::size_t i) {
+        const double x_lo = i > 0 ? xr[i - 1] : periodic_x ? xr[nx - 1] : xr[i];
+        const double x_hi = i + 1 < nx ? xr[i + 1] : periodic_x ? xr[0] : xr[i];
+        const double w_hi = i + 1 < nx ? wxr[i + 1] : periodic_x ? wxr[0] : 0.0;
+        yr[i] = dr[i] * xr[i] - (wxr[i] * x_lo + w_hi * x_hi + wyr[i] * x_ylo[i] + wy_hi[i] * x_yhi[i] +
+                                 wzr[i] * x_zlo[i] + wz_hi[i] * x_zhi[i]);
+      };
+      std::size_t i = first;
+      if (i == 0) end_cell(i++);
+      const std::size_t inner_end = std::min(last, nx - 1);
+      if (i < inner_end) {
+        operator_row_inner(yr, dr, xr, x_ylo, x_yhi, x_zlo, x_zhi, wxr, wyr, wy_hi, wzr, wz_hi, i, inner_end);
+        i = inner_end;
+      }
+      if (i < last) end_cell(i++);
+      at = row_start + last;
+    }
   }
 
   /// y = -div(beta grad x).
   void apply_operator(const std::vector<double>& x, std::vector<double>& y) const {
-    parallel_for(static_cast<std::ptrdiff_t>(cells()), 16384, [&](std::ptrdiff_t i) {
-      y[static_cast<std::size_t>(i)] = operator_row(x, static_cast<std::size_t>(i));
+    const std::size_t n = cells(), blocks = (n + kSumBlock - 1) / kSumBlock;
+    parallel_for(static_cast<std::ptrdiff_t>(blocks), 2, [&](std::ptrdiff_t b) {
+      const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock;
+      apply_operator_cells(x.data(), y.data(), begin, std::min(n, begin + kSumBlock));
     });
   }
 
   /// y = -div(beta grad x), returning x . y (summed as ordered_sum sums).
   double apply_operator_dot(const std::vector<double>& x, std::vector<double>& y) const {
-    return ordered_sum(cells(), [&](std::size_t i) {
-      y[i] = operator_row(x, i);
-      return x[i] * y[i];
+    return ordered_block_sum(cells(), [&](std::size_t begin, std::size_t end) {
+      apply_operator_cells(x.data(), y.data(), begin, end);
+      return sequential_sum(begin, end, [&](std::size_t i) { return x[i] * y[i]; });
     });
   }
 
@@ -1150,10 +1253,14 @@ class UniformGrid final : public FluidGrid {
     return out;
   }
 
+  /// sum_m w_m field[node_m], added pairwise (three adds deep rather than a chain of eight).
   static double gather(const std::vector<double>& field, const NodeStencil& s) {
-    double sum = 0.0;
-    for (int m = 0; m < 8; ++m) sum += s.weight[m] * field[s.index[m]];
-    return sum;
+    const double* f = field.data();
+    const auto& w = s.weight;
+    const auto& at = s.index;
+    const double x0 = w[0] * f[at[0]] + w[1] * f[at[1]], x1 = w[2] * f[at[2]] + w[3] * f[at[3]],
+                 x2 = w[4] * f[at[4]] + w[5] * f[at[5]], x3 = w[6] * f[at[6]] + w[7] * f[at[7]];
+    return (x0 + x1) + (x2 + x3);
   }
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
@@ -1179,9 +1286,10 @@ class UniformGrid final : public FluidGrid {
   std::unique_ptr<PoissonFft> fft_;
   std::array<std::array<PressureEnd, 2>, 3> ends_{};
   /// The pressure operator's stencil (build_operator) and the solver's work vectors.
-  std::vector<std::uint32_t> neighbour_, slot_face_;  ///< per cell and face: neighbour, face index
-  std::vector<std::uint8_t> slot_kind_;               ///< 0 none (wall), 1 neighbour, 2 outflow
-  std::vector<double> weight_, diagonal_;
+  std::vector<std::uint32_t> slot_face_;          ///< per cell and face: the face's index
+  std::vector<std::uint8_t> slot_kind_;           ///< 0 none (wall), 1 neighbour, 2 outflow
+  std::array<std::vector<double>, 3> lo_weight_;  ///< per direction and cell: lo-face coupling
+  std::vector<double> diagonal_, zero_row_;       ///< the diagonal; a row of zero couplings
   std::array<std::vector<double>, 6> scratch_;
   /// Per coupled particle, the stencils of its last position (reused while it stays put).
   mutable std::vector<CachedStencils> stencil_cache_;

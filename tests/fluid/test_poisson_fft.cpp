@@ -95,6 +95,16 @@ TEST(PoissonFft, BenchmarkGridWithLinesAlongX) {
   check_inverse(Ends{{{D, D}, {P, P}, {N, D}}}, {9, 4, 5});
 }
 
+// Lines along y or z lie side by side across x and are solved a row of them at a time.
+TEST(PoissonFft, LinesAcrossXSolvedSideBySide) {
+  PoissonFft solver({5, 16, 3}, 0.002, Ends{{{N, N}, {N, N}, {P, P}}});
+  EXPECT_TRUE(solver.singular());
+  check_inverse(Ends{{{N, N}, {N, N}, {P, P}}}, {5, 16, 3});  // along y
+  check_inverse(Ends{{{P, P}, {N, D}, {N, N}}}, {7, 9, 4});   // along y, z transformed too
+  check_inverse(Ends{{{N, N}, {P, P}, {D, N}}}, {3, 4, 11});  // along z
+  check_inverse(Ends{{{N, D}, {P, P}, {P, P}}}, {9, 5, 7});   // along x: 35 lines, 16 at a time
+}
+
 // With every direction periodic there is no line to solve: the 3D transform does it all.
 TEST(PoissonFft, PeriodicEverywhere) {
   PoissonFft solver({6, 4, 5}, 0.002, Ends{{{P, P}, {P, P}, {P, P}}});
