@@ -29,6 +29,7 @@
 
 #include "core/domain.h"
 #include "core/error.h"
+#include "core/select.h"
 #include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
@@ -87,11 +88,11 @@ inline int wrap_index(int i, int n) {
   return ((i % n) + n) % n;
 }
 
-/// a or b as `take_a` says, by bit masks: no branch, so that loops with it vectorise.
-inline double select(bool take_a, double a, double b) {
-  const std::uint64_t mask = std::uint64_t{0} - static_cast<std::uint64_t>(take_a);
-  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) |
-                               (std::bit_cast<std::uint64_t>(b) & ~mask));
+/// floor(x) as an int for |x| < 2^31, by truncation and a correction below zero: no call, no
+/// branch (the baseline x86-64 target has no rounding instruction for std::floor).
+inline int floor_to_int(double x) {
+  const int truncated = static_cast<int>(x);
+  return truncated - static_cast<int>(x < static_cast<double>(truncated));
 }
 
 /// A face's neighbours along one direction d, as pointers that move with it along a row: the
@@ -357,9 +358,11 @@ class UniformGrid final : public FluidGrid {
       for (int c = 0; c < 3; ++c) {
         const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
         const double bv = b * particles[i].v[c];
+        double* exchange = exchange_[c].data();
+        double* exchange_velocity = exchange_velocity_[c].data();
         for (int m = 0; m < 8; ++m) {
-          exchange_[c][stencil.index[m]] += b * stencil.weight[m];
-          exchange_velocity_[c][stencil.index[m]] += bv * stencil.weight[m];
+          exchange[stencil.index[m]] += b * stencil.weight[m];
+          exchange_velocity[stencil.index[m]] += bv * stencil.weight[m];
         }
       }
     }
@@ -1091,8 +1094,8 @@ class UniformGrid final : public FluidGrid {
   /// One direction of a stencil: nodes first..last (padded), wrapping when periodic.
   [[nodiscard]] AxisStencil axis_stencil(int d, double position, int first, int last) const {
     AxisStencil axis{};
-    const double floor_position = std::floor(position);
-    const int node = static_cast<int>(floor_position);
+    const int node = floor_to_int(position);
+    const double floor_position = node;
     const double t = position - floor_position;
     if (faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic) {
       axis.node[0] = kGhost + wrap_index(node - kGhost, n_[d]);
@@ -1205,7 +1208,7 @@ class UniformGrid final : public FluidGrid {
     const double inverse_4r3 = 1.0 / (4.0 * r * r * r);
     for (int d = 0; d < 3; ++d) {
       const double position = (particle.x[d] - lo_[d]) * inv_h_;
-      const int home = static_cast<int>(std::floor(position));
+      const int home = floor_to_int(position);
       // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
       const int plane = home + static_cast<int>(position - home >= 0.5);  // branch-free: a coin toss
       const double below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
