@@ -180,18 +180,22 @@ void PoissonFft::solve(std::vector<double>& values) {
 void PoissonFft::solve(const std::vector<double>& in, std::vector<double>& out, double divisor) {
   if (in.size() != size_) throw std::logic_error("PoissonFft: wrong size");
   double* data = buffer_.get();
-  for (std::size_t i = 0; i < size_; ++i) data[i] = in[i];
+  std::copy(in.begin(), in.end(), data);
+  solve_buffer(divisor);
+  out.assign(data, data + size_);
+}
+
+void PoissonFft::solve_buffer(double divisor) {
+  double* data = buffer_.get();
   fftw_execute(forward_.get());
-  out.resize(size_);
   if (line_axis_ < 0) {
     for (std::size_t i = 0; i < size_; ++i) data[i] *= inverse_eigenvalue_[i];
     fftw_execute(backward_.get());
-    for (std::size_t i = 0; i < size_; ++i) out[i] = data[i] / divisor;
+    for (std::size_t i = 0; i < size_; ++i) data[i] /= divisor;
     return;
   }
   solve_lines(data, line_scale_ / divisor);
   fftw_execute(backward_.get());
-  for (std::size_t i = 0; i < size_; ++i) out[i] = data[i];
 }
 
 void PoissonFft::solve_lines(double* data, double scale) {

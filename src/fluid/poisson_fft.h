@@ -39,6 +39,10 @@ class PoissonFft {
   void solve(std::vector<double>& values);
   /// out = (the solution for the right-hand side `in`) / divisor, without a copy of `in`.
   void solve(const std::vector<double>& in, std::vector<double>& out, double divisor);
+  /// The solver's buffer of one value per cell: solve_buffer() replaces the right-hand side
+  /// written there by the solution divided by `divisor` (the in-place form of solve()).
+  [[nodiscard]] double* buffer() { return buffer_.get(); }
+  void solve_buffer(double divisor);
   [[nodiscard]] bool singular() const { return singular_; }
 
  private:

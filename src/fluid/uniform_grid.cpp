@@ -969,21 +969,22 @@ class UniformGrid final : public FluidGrid {
       report.residual = 0.0;
       return;
     }
-    std::vector<double>&r = scratch_[0], &z = scratch_[1], &direction = scratch_[2], &q = scratch_[3];
-    for (auto* v : {&r, &z, &direction, &q}) v->resize(n);
+    std::vector<double>&r = scratch_[0], &direction = scratch_[2], &q = scratch_[3];
+    for (auto* v : {&r, &direction, &q}) v->resize(n);
     apply_operator(p_, q);
     for (std::size_t i = 0; i < n; ++i) r[i] = rhs[i] - q[i];
     remove_mean(r);
-    auto precondition = [&](const std::vector<double>& in, std::vector<double>& out) {
-      fft_->solve(in, out, mean_coefficient);
-    };
+    // The preconditioned residual z lives in the FFT solver's buffer: the residual is copied
+    // there as it is updated, and z is read from there (no copies in and out of the solve).
+    double* z = fft_->buffer();
     const double target = settings_.tolerance * rhs_norm;
     double residual = std::sqrt(dot_product(r, r));
     int iteration = 0;
     if (residual > target) {
-      precondition(r, z);
-      direction = z;
-      double rz = dot_product(r, z);
+      std::copy(r.begin(), r.end(), z);
+      fft_->solve_buffer(mean_coefficient);
+      direction.assign(z, z + n);
+      double rz = ordered_sum(n, [&](std::size_t i) { return r[i] * z[i]; });
       while (iteration < settings_.max_iterations) {
         ++iteration;
         const double curvature = apply_operator_dot(direction, q);
@@ -992,11 +993,12 @@ class UniformGrid final : public FluidGrid {
         residual = std::sqrt(ordered_sum(n, [&](std::size_t i) {
           p_[i] += step_length * direction[i];
           r[i] -= step_length * q[i];
+          z[i] = r[i];
           return r[i] * r[i];
         }));
         if (residual <= target) break;
-        precondition(r, z);
-        const double rz_next = dot_product(r, z);
+        fft_->solve_buffer(mean_coefficient);
+        const double rz_next = ordered_sum(n, [&](std::size_t i) { return r[i] * z[i]; });
         const double ratio = rz_next / rz;
         rz = rz_next;
         for (std::size_t i = 0; i < n; ++i) direction[i] = z[i] + ratio * direction[i];
