@@ -117,11 +117,13 @@ inline void add_direction_terms(const Neighbours& n, const double* u, int i, dou
   // The advecting d-velocity: the face's own, or the mean of the four nearest d-faces.
   double advecting = u[i];
   if constexpr (!Normal) advecting = 0.25 * (n.face0[i] + n.face1[i] + n.face2[i] + n.face3[i]);
-  // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from (both sides
-  // computed and one selected: the sign of the flow is a coin toss).
+  // Linear upwind: (3 u_0 - 4 u_-1 + u_-2) / (2h) from the side the flow comes from, as
+  // max(a, 0) D_below + min(a, 0) D_above: one of the two products is a zero, which leaves the
+  // other and the sum (started from +0) unchanged, and the loop has no branch and vectorises
+  // (the sign of the flow is a coin toss).
   const double from_below = 3.0 * u[i] - 4.0 * minus + n.back2[i];
   const double from_above = -3.0 * u[i] + 4.0 * plus - n.ahead2[i];
-  convection += advecting * select(advecting >= 0.0, from_below, from_above) * inv_2h;
+  convection += (std::max(advecting, 0.0) * from_below + std::min(advecting, 0.0) * from_above) * inv_2h;
 }
 
 /// Cells [begin, end) of a row of y = -div(beta grad x) away from the row's ends (see
@@ -135,6 +137,35 @@ void operator_row_inner(double* __restrict y, const double* __restrict diagonal,
   for (std::size_t i = begin; i < end; ++i)
     y[i] = diagonal[i] * x[i] - (wx[i] * x[i - 1] + wx[i + 1] * x[i + 1] + wy[i] * x_ylo[i] +
                                  wy_hi[i] * x_yhi[i] + wz[i] * x_zlo[i] + wz_hi[i] * x_zhi[i]);
+}
+
+/// One row of cells of the pressure equation's right-hand side (UniformGrid::advance):
+/// out_i = div(alpha u*)_i / h + (alpha_new_i - alpha_old_i) / dt, the divergence summed x, y, z,
+/// from each direction's lo faces of the row (a: alpha_f, s: u*) and the step to the hi faces.
+void divergence_row(double* __restrict out, const double* __restrict ax, const double* __restrict sx,
+                    const double* __restrict ay, const double* __restrict sy, std::size_t up_y,
+                    const double* __restrict az, const double* __restrict sz, std::size_t up_z,
+                    const double* __restrict alpha_new, const double* __restrict alpha_old, double inv_h,
+                    double inv_dt, int count) {
+  for (int i = 0; i < count; ++i) {
+    double divergence = 0.0;
+    divergence += ax[i + 1] * sx[i + 1] - ax[i] * sx[i];
+    divergence += ay[i + up_y] * sy[i + up_y] - ay[i] * sy[i];
+    divergence += az[i + up_z] * sz[i + up_z] - az[i] * sz[i];
+    out[i] = divergence * inv_h + (alpha_new[i] - alpha_old[i]) * inv_dt;
+  }
+}
+
+/// The corrector on a run of interior faces (UniformGrid::advance): grad p' = (p_above -
+/// p_below) / h, u = u* - (coefficient / alpha_f) grad p'.
+void correct_faces(double* __restrict u, double* __restrict gradient, const double* __restrict star,
+                   const double* __restrict coefficient, const double* __restrict alpha_face,
+                   const double* __restrict above, const double* __restrict below, double inv_h, int count) {
+  for (int m = 0; m < count; ++m) {
+    const double g = (above[m] - below[m]) * inv_h;
+    gradient[m] = g;
+    u[m] = star[m] - coefficient[m] / alpha_face[m] * g;
+  }
 }
 
 /// Two interpolation nodes along one direction and their weights.
@@ -413,11 +444,14 @@ class UniformGrid final : public FluidGrid {
           n[d] = neighbours(u, stride[d], faces, sd[C], sd[d]);
         }
         const int count = last - first + 1;
+        // Copies the loop can keep in registers; and no face the row writes is read in it.
+        const Neighbours nx = n[0], ny = n[1], nz = n[2];
+#pragma GCC ivdep
         for (int i = 0; i < count; ++i) {
           double convection = 0.0, laplacian = 0.0;
-          add_direction_terms<C == 0>(n[0], u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 1>(n[1], u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 2>(n[2], u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 0>(nx, u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 1>(ny, u, i, inv_2h, laplacian, convection);
+          add_direction_terms<C == 2>(nz, u, i, inv_2h, laplacian, convection);
           laplacian *= inv_h2;
           const double alpha = alpha_face[i];
           const double per_alpha_rho = 1.0 / (alpha * rho);
@@ -479,15 +513,8 @@ class UniformGrid final : public FluidGrid {
         star_lo[d] = star_[d].data() + first;
         up[d] = strides(d)[d];
       }
-      const double* alpha_new = alpha_next_.data() + row;
-      const double* alpha_old = alpha_.data() + row;
-      double* out = rhs.data() + row;
-      for (int i = 0; i < n_[0]; ++i) {
-        double divergence = 0.0;
-        for (int d = 0; d < 3; ++d)
-          divergence += alpha_lo[d][i + up[d]] * star_lo[d][i + up[d]] - alpha_lo[d][i] * star_lo[d][i];
-        out[i] = divergence * inv_h_ + (alpha_new[i] - alpha_old[i]) * inv_dt;
-      }
+      divergence_row(rhs.data() + row, alpha_lo[0], star_lo[0], alpha_lo[1], star_lo[1], up[1], alpha_lo[2],
+                     star_lo[2], up[2], alpha_next_.data() + row, alpha_.data() + row, inv_h_, inv_dt, n_[0]);
     });
     for (int d = 0; d < 3; ++d)
       for (int s = 0; s < 2; ++s) {
@@ -501,7 +528,6 @@ class UniformGrid final : public FluidGrid {
       }
     solve_pressure(rhs, report, step);
     // Corrector: u = u* - c grad p' on the unknown faces, row by row (c = coefficient / alpha).
-    bool finite = true;
     for (int c = 0; c < 3; ++c) {
       const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
@@ -535,35 +561,33 @@ class UniformGrid final : public FluidGrid {
           const int along = (c == 1 ? j : k) - kGhost;
           if (!(along > 0 && along < n_[c])) inner_first = count;  // a row on a boundary face
         }
-        auto store = [&](int i, double gradient) {
-          const std::size_t at = row + static_cast<std::size_t>(i);
-          gradient_out[at] = gradient;
-          const double value = star[at] - coefficient[at] / alpha_face[at] * gradient;
-          u[at] = value;
-          finite = finite && std::isfinite(value);
-        };
         for (int i = 0; i < count; ++i) {
+          const std::size_t at = row + static_cast<std::size_t>(i);
           if (i == inner_first && inner_first <= inner_last) {
             // p' of the cells above and below the row's interior faces.
             const std::array<int, 3> face{first + i, j, k};
             const double* above =
                 p_.data() + cell_index({face[0] - kGhost, face[1] - kGhost, face[2] - kGhost});
-            const double* below = above - cell_step;
-            for (int m = 0; m <= inner_last - inner_first; ++m) store(i + m, (above[m] - below[m]) * inv_h_);
+            correct_faces(u + at, gradient_out + at, star + at, coefficient + at, alpha_face + at, above,
+                          above - cell_step, inv_h_, inner_last - inner_first + 1);
             i = inner_last;
             continue;
           }
           const std::array<int, 3> ijk{first + i, j, k};
-          store(i, boundary_gradient(ijk[0], ijk[1], ijk[2], ijk[c] - kGhost));
+          const double gradient = boundary_gradient(ijk[0], ijk[1], ijk[2], ijk[c] - kGhost);
+          gradient_out[at] = gradient;
+          u[at] = star[at] - coefficient[at] / alpha_face[at] * gradient;
         }
       });
     }
-    if (!finite)
-      throw ScriptError("the fluid velocity is not finite at step " + std::to_string(step) +
-                        " (the fluid time step is too large for the grid and flow)");
     set_boundary_faces(u_);
     fill_ghosts(u_);
     update_kinetic_energy();
+    // The kinetic energy sums the square of every face velocity's cell mean: it is finite only
+    // if every velocity is (or it overflows first, beyond 1e150 m/s).
+    if (!std::isfinite(kinetic_energy_.x + kinetic_energy_.y + kinetic_energy_.z))
+      throw ScriptError("the fluid velocity is not finite at step " + std::to_string(step) +
+                        " (the fluid time step is too large for the grid and flow)");
     alpha_ = alpha_next_;
     return report;
   }
@@ -615,7 +639,9 @@ class UniformGrid final : public FluidGrid {
     return s;
   }
 
-  Vec3 kinetic_energy() const override { return kinetic_energy_; }
+  Vec3 kinetic_energy() const override {
+    return kinetic_energy_;
+  }
 
   std::string save_state() const override {
     StateWriter out;
@@ -677,7 +703,9 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  [[nodiscard]] std::size_t cells() const { return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]; }
+  [[nodiscard]] std::size_t cells() const {
+    return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  }
   [[nodiscard]] std::size_t cell_index(const std::array<int, 3>& cell) const {
     return static_cast<std::size_t>(cell[0]) +
            static_cast<std::size_t>(n_[0]) * (cell[1] + static_cast<std::size_t>(n_[1]) * cell[2]);
@@ -778,34 +806,45 @@ class UniformGrid final : public FluidGrid {
         for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
   }
 
-  /// alpha_face_ from alpha_next_ on every face (face_alpha, by rows).
+  /// alpha_face_ from alpha_next_ on every face, by rows of x: an interior face takes the mean
+  /// of its two cells, a boundary face its cell's (a periodic one the mean across the box).
   void set_face_void_fractions() {
+    const std::vector<double>& alpha = alpha_next_;
+    const auto nx = static_cast<std::size_t>(n_[0]);
     for (int c = 0; c < 3; ++c) {
       const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
       const std::size_t face_step = strides(c)[c];
-      std::vector<double>& out = alpha_face_[c];
-      const std::vector<double>& alpha = alpha_next_;
+      const std::size_t across = (static_cast<std::size_t>(n_[c]) - 1) * cell_step;  // first to last cell
+      double* out_all = alpha_face_[c].data();
       for (int k = 0; k < n_[2]; ++k)
         for (int j = 0; j < n_[1]; ++j) {
-          const std::size_t row_cell = cell_index({0, j, k}),
-                            row_face = index(c, kGhost, j + kGhost, k + kGhost);
-          for (int i = 0; i < n_[0]; ++i) {
-            const std::array<int, 3> cell{i, j, k};
-            const std::size_t at = row_cell + static_cast<std::size_t>(i),
-                              face = row_face + static_cast<std::size_t>(i);
-            // The lo face of this cell along c.
-            if (cell[c] > 0)
-              out[face] = 0.5 * (alpha[at - cell_step] + alpha[at]);
-            else
-              out[face] =
-                  periodic ? 0.5 * (alpha[at + (static_cast<std::size_t>(n_[c]) - 1) * cell_step] + alpha[at])
-                           : alpha[at];
-            // The hi boundary face.
-            if (cell[c] == n_[c] - 1)
-              out[face + face_step] =
-                  periodic ? 0.5 * (alpha[at] + alpha[at - (static_cast<std::size_t>(n_[c]) - 1) * cell_step])
-                           : alpha[at];
+          const double* a = alpha.data() + cell_index({0, j, k});
+          double* out = out_all + index(c, kGhost, j + kGhost, k + kGhost);
+          if (c == 0) {
+            out[0] = periodic ? 0.5 * (a[nx - 1] + a[0]) : a[0];
+            for (std::size_t i = 1; i < nx; ++i) out[i] = 0.5 * (a[i - 1] + a[i]);
+            out[nx] = periodic ? 0.5 * (a[nx - 1] + a[0]) : a[nx - 1];
+            continue;
+          }
+          const int along = c == 1 ? j : k;
+          if (along > 0) {
+            const double* below = a - cell_step;
+            for (std::size_t i = 0; i < nx; ++i) out[i] = 0.5 * (below[i] + a[i]);
+          } else if (periodic) {
+            const double* last = a + across;
+            for (std::size_t i = 0; i < nx; ++i) out[i] = 0.5 * (last[i] + a[i]);
+          } else {
+            for (std::size_t i = 0; i < nx; ++i) out[i] = a[i];
+          }
+          if (along == n_[c] - 1) {  // the hi boundary faces
+            double* hi = out + face_step;
+            if (periodic) {
+              const double* first_cell = a - across;
+              for (std::size_t i = 0; i < nx; ++i) hi[i] = 0.5 * (a[i] + first_cell[i]);
+            } else {
+              for (std::size_t i = 0; i < nx; ++i) hi[i] = a[i];
+            }
           }
         }
     }
@@ -1182,7 +1221,9 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// Exact equality of two points (false when either holds a NaN).
-  static bool same_point(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+  static bool same_point(const Vec3& a, const Vec3& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  }
 
   /// How one sphere's volume is split over the (up to) eight cells it overlaps.
   struct VolumeStencil {

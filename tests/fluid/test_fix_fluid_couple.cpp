@@ -202,6 +202,17 @@ TEST(FixFluidCouple, ErrorsNameTheProblem) {
       "in.cfl");
   EXPECT_THAT(error, HasSubstr("in.cfl"));
   EXPECT_THAT(error, HasSubstr("CFL number"));
+  // With the CFL limits lifted, an inflow of 2000 m/s through 2 mm cells every 1e-5 s (CFL 10)
+  // blows the explicit convection up within a few steps: an error naming the step, not NaN.
+  const std::string blown = ScriptRunner().error_of(
+      "atom_style sphere\nboundary f f p\nregion box block 0 0.016 0 0.008 0 0.004\ncreate_box 1 box\n"
+      "create_particles 1 random 4 7 box diameter constant 0.001 density 2650\n"
+      "fix glue all freeze\ntimestep 1e-5\nfluid_grid uniform cell 0.002\n"
+      "fluid_boundary xlo inflow 2000 0 0 xhi outflow 0\nfix cfd all fluid/couple every 1 cfl 1e300 1e300\n"
+      "run 3000\n",
+      "in.blow");
+  EXPECT_THAT(blown, HasSubstr("in.blow:11"));
+  EXPECT_THAT(blown, ::testing::ContainsRegex("the fluid velocity is not finite at step [0-9]+"));
 }
 
 }  // namespace
