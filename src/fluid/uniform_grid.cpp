@@ -498,7 +498,7 @@ class UniformGrid final : public FluidGrid {
     // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across),
     // by rows of cells along x (the faces of every component then step by one along the row).
     std::vector<double>& rhs = scratch_[5];
-    rhs.assign(cells(), 0.0);
+    rhs.resize(cells());  // every cell written below
     const double inv_dt = 1.0 / dt;
     const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
     parallel_for(static_cast<std::ptrdiff_t>(rows), 8, [&](std::ptrdiff_t row_index) {
