@@ -322,7 +322,7 @@ class UniformGrid final : public FluidGrid {
 
   long long set_void_fraction(const std::vector<CoupledParticle>& particles, VoidFractionMode mode,
                               double alpha_min) override {
-    std::vector<double>& solid = scratch_[4];
+    std::vector<double>& solid = scratch_[3];
     solid.assign(cells(), 0.0);
     if (mode == VoidFractionMode::Centre) {
       for (const auto& particle : particles)
@@ -497,7 +497,7 @@ class UniformGrid final : public FluidGrid {
       }
     // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across),
     // by rows of cells along x (the faces of every component then step by one along the row).
-    std::vector<double>& rhs = scratch_[5];
+    std::vector<double>& rhs = scratch_[4];
     rhs.resize(cells());  // every cell written below
     const double inv_dt = 1.0 / dt;
     const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
@@ -896,13 +896,17 @@ class UniformGrid final : public FluidGrid {
     }
     for (std::size_t at = 0; at < n; ++at) {
       double diagonal = 0.0;
-      for (std::size_t d = 0; d < 3; ++d)
-        for (std::size_t m = 6 * at + 2 * d; m < 6 * at + 2 * d + 2; ++m) {
-          const double beta = coefficient_[d][slot_face_[m]] * inv_h2;
-          const bool neighbour = slot_kind_[m] == 1;
-          if (m == 6 * at + 2 * d) lo_weight_[d][at] = neighbour ? beta : 0.0;
-          diagonal += neighbour ? beta : (slot_kind_[m] == 2 ? 2.0 * beta : 0.0);
-        }
+      for (std::size_t d = 0; d < 3; ++d) {
+        // The coupling across face slot m, and what it adds to the diagonal.
+        auto beta = [&](std::size_t m) { return coefficient_[d][slot_face_[m]] * inv_h2; };
+        auto diagonal_term = [&](std::size_t m) {
+          return slot_kind_[m] == 1 ? beta(m) : slot_kind_[m] == 2 ? 2.0 * beta(m) : 0.0;
+        };
+        const std::size_t lo = 6 * at + 2 * d;
+        lo_weight_[d][at] = slot_kind_[lo] == 1 ? beta(lo) : 0.0;
+        diagonal += diagonal_term(lo);
+        diagonal += diagonal_term(lo + 1);
+      }
       diagonal_[at] = diagonal;
     }
   }
@@ -1008,7 +1012,7 @@ class UniformGrid final : public FluidGrid {
       report.residual = 0.0;
       return;
     }
-    std::vector<double>&r = scratch_[0], &direction = scratch_[2], &q = scratch_[3];
+    std::vector<double>&r = scratch_[0], &direction = scratch_[1], &q = scratch_[2];
     for (auto* v : {&r, &direction, &q}) v->resize(n);
     apply_operator(p_, q);
     for (std::size_t i = 0; i < n; ++i) r[i] = rhs[i] - q[i];
@@ -1336,7 +1340,9 @@ class UniformGrid final : public FluidGrid {
   std::vector<std::uint8_t> slot_kind_;           ///< 0 none (wall), 1 neighbour, 2 outflow
   std::array<std::vector<double>, 3> lo_weight_;  ///< per direction and cell: lo-face coupling
   std::vector<double> diagonal_, zero_row_;       ///< the diagonal; a row of zero couplings
-  std::array<std::vector<double>, 6> scratch_;
+  /// Work vectors kept between steps: CG residual, direction and operator product; solid volume
+  /// per cell; pressure right-hand side.
+  std::array<std::vector<double>, 5> scratch_;
   /// Per coupled particle, the stencils of its last position (reused while it stays put).
   mutable std::vector<CachedStencils> stencil_cache_;
   std::vector<VolumeStencil> volume_cache_;
