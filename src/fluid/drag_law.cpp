@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/elementary.h"
 #include "core/error.h"
 #include "core/registry.h"
 
@@ -18,17 +19,31 @@ constexpr double kPi = std::numbers::pi;
 ///   F = (1/8) C_d rho pi d^2 alpha^(2-chi) w^2,  C_d = (0.63 + 4.8 / sqrt(Re))^2,
 ///   chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2),  Re = alpha rho d w / mu.
 /// C_d w is written (0.63 sqrt(w) + 4.8 sqrt(mu / (alpha rho d)))^2, finite at w = 0; log10 Re
-/// is ln Re / ln 10 and alpha^(2-chi) is exp((2 - chi) ln alpha) (two logarithms and two
-/// exponentials, cheaper than log10 and pow, within a few units of the last place).
+/// is ln Re / ln 10 and alpha^(2-chi) is exp((2 - chi) ln alpha), both by the arithmetic exp
+/// and ln of core/elementary.h (within a few units of the last place), so that a loop over
+/// particles vectorises. Without a branch: Re below 1e-30 (a grain at rest in still water)
+/// is taken as 1e-30, where the Gaussian is e^-496 and chi is 3.7 to the last bit.
+inline double di_felice(double diameter, double void_fraction, double slip, double density,
+                        double viscosity) {
+  const double a = void_fraction;
+  const double re = std::max(a * density * diameter * slip / viscosity, 1e-30);
+  const double log10_re = log_arithmetic(re) * (1.0 / std::numbers::ln10);
+  const double chi = 3.7 - 0.65 * exp_arithmetic(-0.5 * (1.5 - log10_re) * (1.5 - log10_re));
+  const double root = 0.63 * std::sqrt(slip) + 4.8 * std::sqrt(viscosity / (a * density * diameter));
+  return 0.125 * root * root * density * kPi * diameter * diameter *
+         exp_arithmetic((2.0 - chi) * log_arithmetic(a));
+}
 double di_felice(const DragInput& in) {
-  const double a = in.void_fraction;
-  const double re = a * in.density * in.diameter * in.slip / in.viscosity;
-  const double log10_re = std::log(re) * (1.0 / std::numbers::ln10);
-  const double chi = re > 0.0 ? 3.7 - 0.65 * std::exp(-0.5 * (1.5 - log10_re) * (1.5 - log10_re)) : 3.7;
-  const double root =
-      0.63 * std::sqrt(in.slip) + 4.8 * std::sqrt(in.viscosity / (a * in.density * in.diameter));
-  return 0.125 * root * root * in.density * kPi * in.diameter * in.diameter *
-         std::exp((2.0 - chi) * std::log(a));
+  return di_felice(in.diameter, in.void_fraction, in.slip, in.density, in.viscosity);
+}
+
+/// The Di Felice law over a batch; one clone per instruction set (the same bits in each: no
+/// fused multiply-adds, and lanes compute what the scalar code computes).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void di_felice_batch(
+    std::size_t count, const double* __restrict diameter, const double* __restrict void_fraction,
+    const double* __restrict slip, double density, double viscosity, double* __restrict beta) {
+  for (std::size_t k = 0; k < count; ++k)
+    beta[k] = di_felice(diameter[k], void_fraction[k], slip[k], density, viscosity);
 }
 
 /// Gidaspow (1994): Ergun below alpha = 0.8, Wen & Yu above, as the exchange coefficient per
@@ -91,6 +106,16 @@ double drag_coefficient(DragLaw law, const DragInput& in) {
     case DragLaw::KochHill: return koch_hill(in);
   }
   return 0.0;
+}
+
+void drag_coefficients(DragLaw law, const DragBatch& in, double* beta) {
+  if (law == DragLaw::DiFelice) {
+    di_felice_batch(in.count, in.diameter, in.void_fraction, in.slip, in.density, in.viscosity, beta);
+    return;
+  }
+  for (std::size_t k = 0; k < in.count; ++k)
+    beta[k] =
+        drag_coefficient(law, {in.diameter[k], in.void_fraction[k], in.slip[k], in.density, in.viscosity});
 }
 
 const std::vector<std::string>& drag_law_names() {

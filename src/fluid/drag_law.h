@@ -4,6 +4,7 @@
 /// alpha_f, so that a uniform bed feels the same total force under both models.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,19 @@ struct DragInput {
 
 /// beta (kg/s) for the model-A drag of `law`.
 double drag_coefficient(DragLaw law, const DragInput& in);
+
+/// The particles of one coupling step, as arrays (structure of arrays), in one fluid.
+struct DragBatch {
+  std::size_t count = 0;
+  const double* diameter = nullptr;       ///< d (m)
+  const double* void_fraction = nullptr;  ///< alpha_f at each particle
+  const double* slip = nullptr;           ///< |u_f - u_p| (m/s)
+  double density = 0.0;                   ///< rho_f (kg/m3)
+  double viscosity = 0.0;                 ///< mu_f (Pa s)
+};
+/// beta[k] = drag_coefficient(law, particle k) for every particle of the batch, to the same
+/// bits (the law chosen once, the loop vectorised).
+void drag_coefficients(DragLaw law, const DragBatch& in, double* beta);
 
 /// The law named `name` (difelice, gidaspow, beetstra, kochhill); ScriptError otherwise.
 DragLaw drag_law_named(const std::string& name);

@@ -253,17 +253,8 @@ class FixFluidCouple : public Fix {
     std::vector<FluidGrid::AtParticle>& at = at_;
     std::vector<double>& beta = beta_;
     beta.resize(particles.size());
-    auto drag_coefficients = [&] {
-      fluid.interpolate(particles, at, !advance);
-      for (std::size_t k = 0; k < particles.size(); ++k) {
-        const double alpha = std::clamp(at[k].void_fraction, alpha_min_, 1.0);
-        const DragInput input{particles[k].diameter, alpha, norm(at[k].velocity - particles[k].v),
-                              settings.density, settings.viscosity};
-        beta[k] = drag_coefficient(law_, input);
-        if (settings.model == FluidModel::B) beta[k] /= alpha;
-      }
-    };
-    drag_coefficients();
+    fluid.interpolate(particles, at, advance ? FluidGrid::Gather::Drag : FluidGrid::Gather::All);
+    set_drag_coefficients(settings);
     if (advance) {
       fluid.set_exchange(particles, beta);
       const double dt = sim.time - last_fluid_time_;
@@ -284,7 +275,7 @@ class FixFluidCouple : public Fix {
         warned_cfl_ = true;
       }
       drag_on_fluid_ = fluid.exchange_force_on_fluid();
-      fluid.interpolate(particles, at);
+      fluid.interpolate(particles, at, FluidGrid::Gather::Stress);
     }
     force_.assign(p.size(), Vec3{});
     drag_on_particles_ = total_on_particles_ = Vec3{};
@@ -294,7 +285,7 @@ class FixFluidCouple : public Fix {
       const double volume = std::numbers::pi * d * d * d / 6.0;
       const Vec3 drag = beta[k] * (at[k].velocity - particles[k].v);
       Vec3 force = drag - (settings.density * volume) * gravity_hydrostatic_;
-      if (model_a) force += volume * (at[k].viscous - at[k].pressure_gradient);
+      if (model_a) force += volume * at[k].stress;
       force_[members[k]] = force;
       drag_on_particles_ += drag;
       total_on_particles_ += force;
@@ -305,6 +296,24 @@ class FixFluidCouple : public Fix {
     }
     owner_index_ = p.id;
     owner_ = group_ids(p);
+  }
+
+  /// beta_ of every coupled particle from the fluid at it (at_), the law over the whole set.
+  void set_drag_coefficients(const FluidSettings& settings) {
+    const std::size_t count = particles_.size();
+    diameter_.resize(count);
+    alpha_.resize(count);
+    slip_.resize(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      diameter_[k] = particles_[k].diameter;
+      alpha_[k] = std::clamp(at_[k].void_fraction, alpha_min_, 1.0);
+      slip_[k] = norm(at_[k].velocity - particles_[k].v);
+    }
+    drag_coefficients(
+        law_, {count, diameter_.data(), alpha_.data(), slip_.data(), settings.density, settings.viscosity},
+        beta_.data());
+    if (settings.model == FluidModel::B)
+      for (std::size_t k = 0; k < count; ++k) beta_[k] /= alpha_[k];
   }
 
   Interpreter& in_;
@@ -331,6 +340,7 @@ class FixFluidCouple : public Fix {
   std::vector<CoupledParticle> particles_, volume_particles_;
   std::vector<FluidGrid::AtParticle> at_;
   std::vector<double> beta_;
+  std::vector<double> diameter_, alpha_, slip_;  ///< the drag laws' inputs per coupled particle
   bool warned_cell_ = false, warned_cfl_ = false;
 };
 

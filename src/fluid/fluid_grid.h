@@ -115,17 +115,17 @@ class FluidGrid {
   /// Makes the void fraction of the next step the current one (after the first coupling).
   virtual void accept_void_fraction() = 0;
 
-  /// Interpolation to particle centres: fluid velocity, void fraction, pressure gradient
-  /// grad p' (without the hydrostatic part) and viscous force density div T (the last two only
-  /// with `all_fields`).
+  /// Interpolation to particle centres: the fluid velocity always; the void fraction for the
+  /// drag law (`Gather::Drag`); the force density of the fluid stress less its hydrostatic
+  /// part, div T - grad p', for the particle force (`Gather::Stress`); or all three.
+  enum class Gather { Drag, Stress, All };
   struct AtParticle {
     Vec3 velocity;
     double void_fraction = 1.0;
-    Vec3 pressure_gradient;
-    Vec3 viscous;
+    Vec3 stress;  ///< div T - grad p' (N/m3)
   };
   virtual void interpolate(const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out,
-                           bool all_fields = true) const = 0;
+                           Gather what = Gather::All) const = 0;
 
   /// The drag exchange of one coupling step: particle i feels beta_i (u_f(x_i) - u_i) and the
   /// fluid the opposite, spread with the interpolation weights, treated implicitly in the fluid

@@ -45,12 +45,35 @@ constexpr int kGhost = 2;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
 
-/// Sum of f(i) for begin <= i < end, in order.
+/// Sum of f(i) for begin <= i < end, f called in order of i: four partial sums of every
+/// fourth item (the adds of four chains overlap, and the loop can vectorise), added pairwise.
+/// A fixed order, set by begin and end alone.
 template <class F>
 double sequential_sum(std::size_t begin, std::size_t end, F&& f) {
-  double sum = 0.0;
-  for (std::size_t i = begin; i < end; ++i) sum += f(i);
-  return sum;
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    s0 += f(i);
+    s1 += f(i + 1);
+    s2 += f(i + 2);
+    s3 += f(i + 3);
+  }
+  for (; i < end; ++i) s0 += f(i);
+  return (s0 + s1) + (s2 + s3);
+}
+
+/// The largest |v_i| of n values (exact in any order: four running maxima).
+inline double max_abs(const double* __restrict v, std::size_t n) {
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    m0 = std::max(m0, std::abs(v[i]));
+    m1 = std::max(m1, std::abs(v[i + 1]));
+    m2 = std::max(m2, std::abs(v[i + 2]));
+    m3 = std::max(m3, std::abs(v[i + 3]));
+  }
+  for (; i < n; ++i) m0 = std::max(m0, std::abs(v[i]));
+  return std::max(std::max(m0, m1), std::max(m2, m3));
 }
 
 /// Sum over the blocks [begin, end) of kSumBlock items of n of block_sum(begin, end), the
@@ -157,15 +180,49 @@ void divergence_row(double* __restrict out, const double* __restrict ax, const d
 }
 
 /// The corrector on a run of interior faces (UniformGrid::advance): grad p' = (p_above -
-/// p_below) / h, u = u* - (coefficient / alpha_f) grad p'.
-void correct_faces(double* __restrict u, double* __restrict gradient, const double* __restrict star,
-                   const double* __restrict coefficient, const double* __restrict alpha_face,
+/// p_below) / h, u = u* - c grad p' (c: the predictor's `correction`), and the stress force
+/// density div T - grad p' for the particles.
+void correct_faces(double* __restrict u, double* __restrict stress, const double* __restrict star,
+                   const double* __restrict correction, const double* __restrict viscous,
                    const double* __restrict above, const double* __restrict below, double inv_h, int count) {
   for (int m = 0; m < count; ++m) {
     const double g = (above[m] - below[m]) * inv_h;
-    gradient[m] = g;
-    u[m] = star[m] - coefficient[m] / alpha_face[m] * g;
+    stress[m] = viscous[m] - g;
+    u[m] = star[m] - correction[m] * g;
   }
+}
+
+/// Conjugate-gradient steps on the items [begin, end) of a block (UniformGrid::solve_pressure),
+/// as restrict-pointer loops the compiler vectorises; the sums are sequential_sum's.
+/// p += a d, r -= a q, z = r; returns the sum of r^2.
+double cg_update(double* __restrict p, double* __restrict r, double* __restrict z, const double* __restrict d,
+                 const double* __restrict q, double a, std::size_t begin, std::size_t end) {
+  std::array<double, 4> s{};
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4)
+    for (std::size_t l = 0; l < 4; ++l) {
+      p[i + l] += a * d[i + l];
+      const double residual = r[i + l] - a * q[i + l];
+      r[i + l] = residual;
+      z[i + l] = residual;
+      s[l] += residual * residual;
+    }
+  for (; i < end; ++i) {
+    p[i] += a * d[i];
+    const double residual = r[i] - a * q[i];
+    r[i] = residual;
+    z[i] = residual;
+    s[0] += residual * residual;
+  }
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+/// The sum of a_i b_i.
+double block_dot(const double* __restrict a, const double* __restrict b, std::size_t begin, std::size_t end) {
+  return sequential_sum(begin, end, [&](std::size_t i) { return a[i] * b[i]; });
+}
+/// d = z + ratio d.
+void cg_direction(double* __restrict d, const double* __restrict z, double ratio, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) d[i] = z[i] + ratio * d[i];
 }
 
 /// Two interpolation nodes along one direction and their weights.
@@ -251,8 +308,8 @@ class UniformGrid final : public FluidGrid {
     for (int c = 0; c < 3; ++c) {
       for (int d = 0; d < 3; ++d) dims_[c][d] = n_[d] + (c == d ? 1 : 0) + 2 * kGhost;
       const std::size_t size = static_cast<std::size_t>(dims_[c][0]) * dims_[c][1] * dims_[c][2];
-      for (auto* field : {&u_[c], &star_[c], &exchange_[c], &exchange_velocity_[c], &pressure_gradient_[c],
-                          &viscous_[c], &coefficient_[c], &alpha_face_[c]})
+      for (auto* field : {&u_[c], &star_[c], &exchange_[c], &exchange_velocity_[c], &stress_[c], &viscous_[c],
+                          &coefficient_[c], &correction_[c], &alpha_face_[c]})
         field->assign(size, 0.0);
     }
     alpha_.assign(cells(), 1.0);
@@ -356,7 +413,7 @@ class UniformGrid final : public FluidGrid {
   }
 
   void interpolate(const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out,
-                   bool all_fields) const override {
+                   Gather what) const override {
     out.resize(particles.size());
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
     const auto n = static_cast<std::ptrdiff_t>(particles.size());
@@ -365,14 +422,16 @@ class UniformGrid final : public FluidGrid {
       const CachedStencils& stencils = cached_stencils(particles, static_cast<std::size_t>(i));
       for (int c = 0; c < 3; ++c) {
         const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
-        at.velocity[c] = gather(u_[c], stencil);
-        if (!all_fields) continue;
-        at.pressure_gradient[c] = gather(pressure_gradient_[c], stencil);
-        at.viscous[c] = gather(viscous_[c], stencil);
+        if (what == Gather::Drag) {
+          at.velocity[c] = gather(u_[c], stencil);
+        } else {
+          const auto [velocity, stress] = gather_two(u_[c], stress_[c], stencil);
+          at.velocity[c] = velocity;
+          at.stress[c] = stress;
+        }
       }
       // alpha_f at the point: trilinear in the cell centres.
-      const double alpha = gather(alpha_, stencils.centre);
-      at.void_fraction = alpha;
+      if (what != Gather::Stress) at.void_fraction = gather(alpha_, stencils.centre);
     });
   }
 
@@ -408,7 +467,7 @@ class UniformGrid final : public FluidGrid {
     for (int c = 0; c < 3; ++c)
       for_unknown_rows(c, [&](int first, int last, int j, int k) {
         const double* u = u_[c].data() + index(c, first, j, k);
-        for (int i = 0; i <= last - first; ++i) max_speed = std::max(max_speed, std::abs(u[i]));
+        max_speed = std::max(max_speed, max_abs(u, static_cast<std::size_t>(last - first + 1)));
       });
     report.cfl = max_speed * dt / h_;
     set_face_void_fractions();
@@ -428,6 +487,7 @@ class UniformGrid final : public FluidGrid {
         double* __restrict viscous = viscous_[C].data() + row;
         double* __restrict star = star_[C].data() + row;
         double* __restrict coefficient = coefficient_[C].data() + row;
+        double* __restrict correction = correction_[C].data() + row;
         // Per direction d: u two and one nodes back and ahead, and for d != C the four d-faces
         // around the row's first face (the first, then along C, along d, and both); along the
         // row all of them move by one.
@@ -453,14 +513,20 @@ class UniformGrid final : public FluidGrid {
           add_direction_terms<C == 1>(ny, u, i, inv_2h, laplacian, convection);
           add_direction_terms<C == 2>(nz, u, i, inv_2h, laplacian, convection);
           laplacian *= inv_h2;
+          // With the drag implicit, alpha rho (u* - u) / dt = alpha rho F + K_pf (U_p - u*):
+          // u* = (alpha rho (u + dt F) + dt K_pf U_p) / (alpha rho + dt K_pf), one division.
           const double alpha = alpha_face[i];
-          const double per_alpha_rho = 1.0 / (alpha * rho);
-          const double inverse_denominator = 1.0 / (1.0 + dt * exchange[i] * per_alpha_rho);
+          const double alpha_rho = alpha * rho;
+          const double per_denominator = 1.0 / (alpha_rho + dt * exchange[i]);
           viscous[i] = viscosity * laplacian;
-          star[i] =
-              (u[i] + dt * (-convection + nu * laplacian + gravity + exchange_velocity[i] * per_alpha_rho)) *
-              inverse_denominator;
-          const double c_face = dt / rho * inverse_denominator * (ModelA ? 1.0 : 1.0 / alpha);
+          star[i] = (alpha_rho * (u[i] + dt * (-convection + nu * laplacian + gravity)) +
+                     dt * exchange_velocity[i]) *
+                    per_denominator;
+          // The corrector's u = u* - c grad p': c = dt alpha / (alpha rho + dt K) under model A
+          // (the force -alpha grad p), dt / (...) under model B (-grad p); the pressure
+          // equation's coefficient is alpha c.
+          const double c_face = dt * per_denominator * (ModelA ? alpha : 1.0);
+          correction[i] = c_face;
           coefficient[i] = alpha * c_face;
         }
       });
@@ -492,7 +558,9 @@ class UniformGrid final : public FluidGrid {
           inner[d] += s == 0 ? 1 : -1;
           star_[d][index(d, i, j, k)] = star_[d][index(d, inner[0], inner[1], inner[2])];
           const double alpha = alpha_face_[d][index(d, i, j, k)];
-          coefficient_[d][index(d, i, j, k)] = alpha * dt / rho * (model_a ? 1.0 : 1.0 / alpha);
+          const double c_face = model_a ? dt / rho : dt / (alpha * rho);
+          correction_[d][index(d, i, j, k)] = c_face;
+          coefficient_[d][index(d, i, j, k)] = alpha * c_face;
         });
       }
     // Right-hand side: div(alpha u*) + d alpha/dt, less the outflow pressures (moved across),
@@ -527,14 +595,14 @@ class UniformGrid final : public FluidGrid {
         });
       }
     solve_pressure(rhs, report, step);
-    // Corrector: u = u* - c grad p' on the unknown faces, row by row (c = coefficient / alpha).
+    // Corrector: u = u* - c grad p' on the unknown faces, row by row.
     for (int c = 0; c < 3; ++c) {
       const std::size_t cell_step = cell_stride(c);
       const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
       const double* star = star_[c].data();
-      const double* coefficient = coefficient_[c].data();
-      const double* alpha_face = alpha_face_[c].data();
-      double* gradient_out = pressure_gradient_[c].data();
+      const double* correction = correction_[c].data();
+      double* stress_out = stress_[c].data();
+      const double* viscous = viscous_[c].data();
       double* u = u_[c].data();
       // grad p' on face (i, j, k) (padded) of component c, whose number along c is `along`.
       auto boundary_gradient = [&](int i, int j, int k, int along) {
@@ -568,15 +636,15 @@ class UniformGrid final : public FluidGrid {
             const std::array<int, 3> face{first + i, j, k};
             const double* above =
                 p_.data() + cell_index({face[0] - kGhost, face[1] - kGhost, face[2] - kGhost});
-            correct_faces(u + at, gradient_out + at, star + at, coefficient + at, alpha_face + at, above,
+            correct_faces(u + at, stress_out + at, star + at, correction + at, viscous + at, above,
                           above - cell_step, inv_h_, inner_last - inner_first + 1);
             i = inner_last;
             continue;
           }
           const std::array<int, 3> ijk{first + i, j, k};
           const double gradient = boundary_gradient(ijk[0], ijk[1], ijk[2], ijk[c] - kGhost);
-          gradient_out[at] = gradient;
-          u[at] = star[at] - coefficient[at] / alpha_face[at] * gradient;
+          stress_out[at] = viscous[at] - gradient;
+          u[at] = star[at] - correction[at] * gradient;
         }
       });
     }
@@ -597,9 +665,12 @@ class UniformGrid final : public FluidGrid {
     const double volume = h_ * h_ * h_;
     for (int c = 0; c < 3; ++c) {
       double sum = 0.0;
-      for_unknown_faces(c, [&](int i, int j, int k) {
-        const std::size_t at = index(c, i, j, k);
-        sum += exchange_velocity_[c][at] - exchange_[c][at] * u_[c][at];
+      for_unknown_rows(c, [&](int first, int last, int j, int k) {
+        const std::size_t row = index(c, first, j, k);
+        const double *ku = exchange_velocity_[c].data() + row, *kf = exchange_[c].data() + row,
+                     *u = u_[c].data() + row;
+        sum += sequential_sum(0, static_cast<std::size_t>(last - first + 1),
+                              [&](std::size_t i) { return ku[i] - kf[i] * u[i]; });
       });
       total[c] = sum * volume;
     }
@@ -649,8 +720,7 @@ class UniformGrid final : public FluidGrid {
     out.put(h_);
     for (int c = 0; c < 3; ++c) {
       out.put_vector(u_[c]);
-      out.put_vector(pressure_gradient_[c]);
-      out.put_vector(viscous_[c]);
+      out.put_vector(stress_[c]);
       out.put_vector(exchange_[c]);
       out.put_vector(exchange_velocity_[c]);
     }
@@ -668,8 +738,7 @@ class UniformGrid final : public FluidGrid {
     if (in.get<double>() != h_) throw ScriptError("the restart file's fluid grid has another cell size");
     for (int c = 0; c < 3; ++c) {
       u_[c] = in.get_vector<double>(u_[c].size());
-      pressure_gradient_[c] = in.get_vector<double>(u_[c].size());
-      viscous_[c] = in.get_vector<double>(u_[c].size());
+      stress_[c] = in.get_vector<double>(u_[c].size());
       exchange_[c] = in.get_vector<double>(u_[c].size());
       exchange_velocity_[c] = in.get_vector<double>(u_[c].size());
     }
@@ -738,23 +807,6 @@ class UniformGrid final : public FluidGrid {
     const int first = kGhost + (faces_[2 * c].kind == FaceKind::Outflow ? 0 : 1);
     const int last = kGhost + n_[c] - (faces_[2 * c + 1].kind == FaceKind::Outflow ? 0 : 1);
     return {first, last};
-  }
-
-  /// Calls f(i, j, k) (padded indices) for every unknown face of component c.
-  template <class F>
-  void for_unknown_faces(int c, F&& f) const {
-    std::array<int, 3> first{}, last{};
-    for (int d = 0; d < 3; ++d) {
-      if (d == c) {
-        std::tie(first[d], last[d]) = unknown_range(c);
-      } else {
-        first[d] = kGhost;
-        last[d] = kGhost + n_[d] - 1;
-      }
-    }
-    for (int k = first[2]; k <= last[2]; ++k)
-      for (int j = first[1]; j <= last[1]; ++j)
-        for (int i = first[0]; i <= last[0]; ++i) f(i, j, k);
   }
 
   /// Calls f(first, last, j, k) for every row of unknown faces of component c (faces
@@ -996,16 +1048,19 @@ class UniformGrid final : public FluidGrid {
     double coefficient_sum = 0.0;
     long long coefficient_count = 0;
     for (int c = 0; c < 3; ++c)
-      for_unknown_faces(c, [&](int i, int j, int k) {
-        coefficient_sum += coefficient_[c][index(c, i, j, k)];
-        ++coefficient_count;
+      for_unknown_rows(c, [&](int first, int last, int j, int k) {
+        const double* row = coefficient_[c].data() + index(c, first, j, k);
+        const auto count = static_cast<std::size_t>(last - first + 1);
+        coefficient_sum += sequential_sum(0, count, [&](std::size_t i) { return row[i]; });
+        coefficient_count += static_cast<long long>(count);
       });
     const double mean_coefficient = coefficient_count > 0 ? coefficient_sum / coefficient_count : 1.0;
     build_operator();
-    auto dot_product = [&](const std::vector<double>& a, const std::vector<double>& b) {
-      return ordered_sum(n, [&](std::size_t i) { return a[i] * b[i]; });
+    auto dot_product = [&](const std::vector<double>& a, const double* b) {
+      return ordered_block_sum(
+          n, [&](std::size_t begin, std::size_t end) { return block_dot(a.data(), b, begin, end); });
     };
-    const double rhs_norm = std::sqrt(dot_product(rhs, rhs));
+    const double rhs_norm = std::sqrt(dot_product(rhs, rhs.data()));
     if (rhs_norm == 0.0) {
       std::fill(p_.begin(), p_.end(), 0.0);
       report.iterations = 0;
@@ -1021,30 +1076,27 @@ class UniformGrid final : public FluidGrid {
     // there as it is updated, and z is read from there (no copies in and out of the solve).
     double* z = fft_->buffer();
     const double target = settings_.tolerance * rhs_norm;
-    double residual = std::sqrt(dot_product(r, r));
+    double residual = std::sqrt(dot_product(r, r.data()));
     int iteration = 0;
     if (residual > target) {
       std::copy(r.begin(), r.end(), z);
       fft_->solve_buffer(mean_coefficient);
       direction.assign(z, z + n);
-      double rz = ordered_sum(n, [&](std::size_t i) { return r[i] * z[i]; });
+      double rz = dot_product(r, z);
       while (iteration < settings_.max_iterations) {
         ++iteration;
         const double curvature = apply_operator_dot(direction, q);
         if (!(curvature > 0.0)) break;
         const double step_length = rz / curvature;
-        residual = std::sqrt(ordered_sum(n, [&](std::size_t i) {
-          p_[i] += step_length * direction[i];
-          r[i] -= step_length * q[i];
-          z[i] = r[i];
-          return r[i] * r[i];
+        residual = std::sqrt(ordered_block_sum(n, [&](std::size_t begin, std::size_t end) {
+          return cg_update(p_.data(), r.data(), z, direction.data(), q.data(), step_length, begin, end);
         }));
         if (residual <= target) break;
         fft_->solve_buffer(mean_coefficient);
-        const double rz_next = ordered_sum(n, [&](std::size_t i) { return r[i] * z[i]; });
+        const double rz_next = dot_product(r, z);
         const double ratio = rz_next / rz;
         rz = rz_next;
-        for (std::size_t i = 0; i < n; ++i) direction[i] = z[i] + ratio * direction[i];
+        cg_direction(direction.data(), z, ratio, n);
       }
     }
     report.iterations = iteration;
@@ -1303,6 +1355,21 @@ class UniformGrid final : public FluidGrid {
     return out;
   }
 
+  /// gather() of two fields on the same nodes (the nodes and weights loaded once).
+  static std::pair<double, double> gather_two(const std::vector<double>& first,
+                                              const std::vector<double>& second, const NodeStencil& s) {
+    const double *f = first.data(), *g = second.data();
+    const auto& w = s.weight;
+    const auto& at = s.index;
+    std::array<double, 8> a{}, b{};
+    for (int m = 0; m < 8; ++m) {
+      a[m] = w[m] * f[at[m]];
+      b[m] = w[m] * g[at[m]];
+    }
+    return {((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])),
+            ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]))};
+  }
+
   /// sum_m w_m field[node_m], added pairwise (three adds deep rather than a chain of eight).
   static double gather(const std::vector<double>& field, const NodeStencil& s) {
     const double* f = field.data();
@@ -1327,10 +1394,10 @@ class UniformGrid final : public FluidGrid {
   std::array<bool, 6> inside_box_{};  ///< per face: a face of a region grid inside the box
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
-  /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, grad p', mu lap u,
-  /// and the pressure equation's coefficient alpha c.
-  std::array<std::vector<double>, 3> u_, star_, exchange_, exchange_velocity_, pressure_gradient_, viscous_,
-      coefficient_, alpha_face_;
+  /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, div T - grad p', mu lap u,
+  /// the corrector's c (u = u* - c grad p') and the pressure equation's coefficient alpha c.
+  std::array<std::vector<double>, 3> u_, star_, exchange_, exchange_velocity_, stress_, viscous_,
+      coefficient_, correction_, alpha_face_;
   std::vector<double> alpha_, alpha_next_, p_;
   bool have_alpha_ = false;
   std::unique_ptr<PoissonFft> fft_;

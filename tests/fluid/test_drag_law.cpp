@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "core/error.h"
 #include "fluid/drag_law.h"
@@ -63,6 +64,29 @@ TEST(DragLaw, BeetstraAndKochHillShareTheCarmanLimitInDenseBeds) {
   const double expected = 3.0 * kPi * kMu * kD * alpha *
                           (10.0 * phi / (alpha * alpha) + alpha * alpha * (1.0 + 1.5 * std::sqrt(phi)));
   EXPECT_NEAR(beetstra / expected, 1.0, 1e-6);
+}
+
+// The batch form gives every law's single-particle value to the last bit, for a spread of
+// void fractions and slips (zero slip among them: a grain at rest in still water).
+TEST(DragLaw, BatchGivesTheSingleParticleBits) {
+  std::vector<double> diameter, alpha, slip;
+  for (int i = 0; i < 37; ++i) {
+    diameter.push_back(kD * (0.8 + 0.01 * i));
+    alpha.push_back(0.3 + 0.7 * i / 36.0);
+    slip.push_back(i == 0 ? 0.0 : 1e-6 * std::pow(1.6, i));
+  }
+  for (DragLaw law : {DragLaw::DiFelice, DragLaw::Gidaspow, DragLaw::Beetstra, DragLaw::KochHill}) {
+    std::vector<double> beta(diameter.size());
+    drag_coefficients(law, {diameter.size(), diameter.data(), alpha.data(), slip.data(), kRho, kMu},
+                      beta.data());
+    for (std::size_t k = 0; k < beta.size(); ++k)
+      EXPECT_EQ(beta[k], drag_coefficient(law, {diameter[k], alpha[k], slip[k], kRho, kMu}))
+          << drag_law_name(law) << " " << k;
+  }
+  // Di Felice at zero slip: chi = 3.7, so alpha^-1.7 times the Stokes-limit curve.
+  const double beta0 = drag_coefficient(DragLaw::DiFelice, {kD, 0.5, 0.0, kRho, kMu});
+  const double root = 4.8 * std::sqrt(kMu / (0.5 * kRho * kD));
+  EXPECT_NEAR(beta0 / (0.125 * root * root * kRho * kPi * kD * kD * std::pow(0.5, -1.7)), 1.0, 1e-13);
 }
 
 TEST(DragLaw, UnknownNameSuggestsTheClosest) {

@@ -211,7 +211,7 @@ TEST(Restart, BadFilesGiveClearErrors) {
   };
   EXPECT_THAT(error(truncated), HasSubstr("is truncated or corrupt (size mismatch)"));
   EXPECT_THAT(error(flipped), HasSubstr("is corrupt (checksum mismatch)"));
-  EXPECT_THAT(error(version), HasSubstr("has format version 7; this Talus reads version 1"));
+  EXPECT_THAT(error(version), HasSubstr("has format version 7; this Talus reads version 2"));
   EXPECT_THAT(error(text), HasSubstr("is not a Talus restart file"));
   EXPECT_THAT(error(header_only), HasSubstr("is truncated or corrupt"));
   EXPECT_THAT(error((dir / "missing").string()), HasSubstr("cannot open the restart file"));
