@@ -150,6 +150,27 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   });
 }
 
+/// touch[q] = 1 when the spheres of pair q (first[q], second[q]) overlap, else 0: the test of
+/// the pair loops, |x_i - x_j|^2 (minimum image) < (r_i + r_j)^2, for `count` pairs.
+void find_touching(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                   const Vec3* __restrict x, const double* __restrict radius, const Domain& domain,
+                   std::size_t count, std::uint8_t* __restrict touch) {
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::uint32_t i = first[q], j = second[q];
+    const double radsum = radius[i] + radius[j];
+    touch[q] = norm2(domain.minimum_image(x[i] - x[j])) < radsum * radsum ? 1 : 0;
+  }
+}
+
+/// Whether some pair touched before (was_touching) and no longer does (touch_now).
+bool any_opened(const std::uint8_t* __restrict was_touching, const std::uint8_t* __restrict touch_now,
+                std::size_t count) {
+  std::uint8_t opened = 0;
+  for (std::size_t q = 0; q < count; ++q)
+    opened |= was_touching[q] & static_cast<std::uint8_t>(~touch_now[q]);
+  return opened != 0;
+}
+
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
 /// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region in three phases,
 /// each split evenly over the threads:
@@ -190,19 +211,26 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
     scratch.resize(end_pair - first_pair);
 
-    // 1. Which pairs touch.
+    // 1. Which pairs touch: the overlap test of every pair (a loop with no store but its
+    // own), then the compaction of the touching ones into the contact list.
+    const std::size_t range = end_pair - first_pair;
+    find_touching(list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(),
+                  P.radius.data(), domain, range, scratch.touch.data());
+    const std::uint8_t* __restrict touch_now = scratch.touch.data();
+    std::uint8_t* __restrict touching = list.touching.data() + first_pair;
+    // Contacts that just opened (rare): their history and results are cleared.
+    if (any_opened(touching, touch_now, range))
+      for (std::size_t q = 0; q < range; ++q)
+        if (touching[q] > touch_now[q]) {
+          list.shear[first_pair + q] = Vec3{};
+          list.pair_result[first_pair + q] = PairResult{};
+        }
+    std::copy(touch_now, touch_now + range, touching);
+    std::uint32_t* __restrict contacts = scratch.pair.data();
     std::size_t count = 0;
-    for (std::uint32_t p = first_pair; p < end_pair; ++p) {
-      const std::uint32_t i = list.first[p], j = list.second[p];
-      const double radsum = P.radius[i] + P.radius[j];
-      const bool touch = norm2(domain.minimum_image(P.x[i] - P.x[j])) < radsum * radsum;
-      scratch.pair[count] = p;
-      count += touch ? 1 : 0;
-      if (list.touching[p] > static_cast<std::uint8_t>(touch)) {  // just opened (rare)
-        list.shear[p] = Vec3{};
-        list.pair_result[p] = PairResult{};
-      }
-      list.touching[p] = touch ? 1 : 0;
+    for (std::size_t q = 0; q < range; ++q) {  // branch-free compaction
+      contacts[count] = first_pair + static_cast<std::uint32_t>(q);
+      count += touch_now[q];
     }
     scratch.count = count;
     member.barrier();
