@@ -5,8 +5,13 @@
 // The combined throughput of two threads over one is printed for each. On two separate cores
 // both are 2; on two hardware threads of one core (SMT siblings) the latency-bound one stays
 // near 2 but the throughput-bound one falls to 1 or below, since the two share the FP units.
+// Then what the pair loops also need: memory work (each thread streaming an array of its own,
+// the same combined throughput), and the time for a cache line written by one thread to reach
+// the other and back (a barrier costs a few of these; about 0.1 us between two cores of one
+// chip, several times that between sockets or when the host moves the virtual CPUs).
 //   c++ -O2 -fno-tree-vectorize -pthread bench/core_pair_check.cpp -o core_pair_check
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -51,10 +56,62 @@ void report(const char* name, long rounds) {
               two, 2.0 * one / two);
 }
 
+/// Seconds for `threads` threads each updating an array of `bytes` of its own `passes` times.
+double stream_seconds(int threads, std::size_t bytes, int passes) {
+  std::vector<std::vector<double>> arrays(static_cast<std::size_t>(threads),
+                                          std::vector<double>(bytes / sizeof(double), 1.0));
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> team;
+  for (auto& array : arrays)
+    team.emplace_back([&array, passes] {
+      for (int pass = 0; pass < passes; ++pass)
+        for (double& value : array) {
+          value = value * 0.999 + 1e-3;
+          asm volatile("" : "+x"(value));
+        }
+    });
+  for (auto& thread : team) thread.join();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Nanoseconds for one round trip of a cache line between two threads (a flag handed back
+/// and forth).
+double round_trip_ns() {
+  constexpr int kRounds = 100000;
+  std::atomic<int> turn{0};
+  const auto start = std::chrono::steady_clock::now();
+  std::thread other([&] {
+    for (int i = 0; i < kRounds; ++i) {
+      while (turn.load(std::memory_order_acquire) != 1) {
+      }
+      turn.store(0, std::memory_order_release);
+    }
+  });
+  for (int i = 0; i < kRounds; ++i) {
+    while (turn.load(std::memory_order_acquire) != 0) {
+    }
+    turn.store(1, std::memory_order_release);
+  }
+  other.join();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kRounds * 1e9;
+}
+
 }  // namespace
 
 int main() {
   std::printf("core pair check (the same FP work on 1 thread, then on 2 at once):\n");
   report<1>("latency-bound, 1 chain     ", 100000000);
   report<16>("throughput-bound, 16 chains", 20000000);
+  double one = 1e300, two = 1e300;
+  for (int rep = 0; rep < 3; ++rep) {
+    one = std::min(one, stream_seconds(1, 2u << 20, 512));
+    two = std::min(two, stream_seconds(2, 2u << 20, 512));
+  }
+  std::printf(
+      "  memory, 2 MB per thread   : 1 thread %.3f s, 2 threads %.3f s, 2-thread throughput / 1-thread "
+      "%.2f\n",
+      one, two, 2.0 * one / two);
+  double trip = 1e300;
+  for (int rep = 0; rep < 3; ++rep) trip = std::min(trip, round_trip_ns());
+  std::printf("  cache line between the two threads and back: %.0f ns\n", trip);
 }
