@@ -24,6 +24,10 @@ find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 add_compile_options(-Wall -Wextra -Wpedantic)
 # errno from sqrt and friends is never read: let the compiler use the bare instructions.
 add_compile_options(-fno-math-errno)
+# Floating-point exception flags are never read either: the compiler may then evaluate both
+# sides of a selection and turn it into a blend (branch-free, and vectorisable). This changes
+# no result: operations and their order stay as written (no FMA, no reassociation).
+add_compile_options(-fno-trapping-math)
 
 add_subdirectory(src)
 

@@ -19,7 +19,3 @@ set_target_properties(talus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY
 # multiply-adds in their instruction-set clones (GCC's -fopt-info-vec-optimized on this file
 # shows that each clone's lane loop is vectorised).
 set_source_files_properties(contact/hertz_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
-# The drag laws' particle loop: -fno-trapping-math lets the compiler turn the clamps and
-# selections of the arithmetic exp and ln (core/elementary.h) into vector instructions; it
-# changes no result (only what may be assumed about floating-point exceptions, never read).
-set_source_files_properties(fluid/drag_law.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -16,6 +16,44 @@
 namespace talus {
 namespace {
 
+/// Velocity Verlet's first half for the items [begin, end) that are in the group `bit` and not
+/// frozen: v += (dt/2) F/m, x += dt v, omega += (dt/2) T/I. Every item is written (the others
+/// get their own values back, selected without a branch: the spatial sort interleaves frozen
+/// base grains with moving ones in memory, so a branch on it would often be mispredicted).
+void drift(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
+           const Vec3* __restrict torque, const double* __restrict inv_mass, const double* __restrict inv_inertia,
+           const unsigned* __restrict mask, const std::uint8_t* __restrict frozen, unsigned bit, double half,
+           double dt, std::ptrdiff_t begin, std::ptrdiff_t end) {
+  for (std::ptrdiff_t i = begin; i < end; ++i) {
+    const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
+    const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
+    const Vec3 x_new = x[i] + dt * v_new;
+    const Vec3 omega_new = omega[i] + (half * inv_inertia[i]) * torque[i];
+    for (int d = 0; d < 3; ++d) {
+      v[i][d] = active ? v_new[d] : v[i][d];
+      x[i][d] = active ? x_new[d] : x[i][d];
+      omega[i][d] = active ? omega_new[d] : omega[i][d];
+    }
+  }
+}
+
+/// Velocity Verlet's second half for the items [begin, end) in the group and not frozen:
+/// v += (dt/2) F/m, omega += (dt/2) T/I (the others selected back without a branch).
+void kick(Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f, const Vec3* __restrict torque,
+          const double* __restrict inv_mass, const double* __restrict inv_inertia, const unsigned* __restrict mask,
+          const std::uint8_t* __restrict frozen, unsigned bit, double half, std::ptrdiff_t begin,
+          std::ptrdiff_t end) {
+  for (std::ptrdiff_t i = begin; i < end; ++i) {
+    const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
+    const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
+    const Vec3 omega_new = omega[i] + (half * inv_inertia[i]) * torque[i];
+    for (int d = 0; d < 3; ++d) {
+      v[i][d] = active ? v_new[d] : v[i][d];
+      omega[i][d] = active ? omega_new[d] : omega[i][d];
+    }
+  }
+}
+
 /// `fix ID group nve/sphere`: velocity Verlet for translation and rotation of spheres,
 ///   v(t+dt/2) = v(t) + dt/2 F/m,  x(t+dt) = x(t) + dt v(t+dt/2),  w(t+dt/2) = w(t) + dt/2 T/I,
 /// then after the forces at t+dt, v(t+dt) = v(t+dt/2) + dt/2 F/m (and likewise w).
@@ -34,11 +72,10 @@ class FixNveSphere : public Fix {
     const double dt = sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
-      if (!(p.mask[i] & bit) || p.frozen[i]) return;
-      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
-      p.x[i] += dt * p.v[i];
-      p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = member.slab(n);
+      drift(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(), p.inv_mass.data(),
+            p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half, dt, begin, end);
     });
   }
 
@@ -47,10 +84,10 @@ class FixNveSphere : public Fix {
     const double half = 0.5 * sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
-      if (!(p.mask[i] & bit) || p.frozen[i]) return;
-      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
-      p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = member.slab(n);
+      kick(p.v.data(), p.omega.data(), p.f.data(), p.torque.data(), p.inv_mass.data(), p.inv_inertia.data(),
+           p.mask.data(), p.frozen.data(), bit, half, begin, end);
     });
   }
 };
