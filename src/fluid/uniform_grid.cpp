@@ -368,7 +368,6 @@ class UniformGrid final : public FluidGrid {
     if (!fft_ || ends != ends_) {
       fft_ = std::make_unique<PoissonFft>(n_, h_, ends);
       ends_ = ends;
-      slot_face_.clear();  // the pressure stencil follows the face conditions
     }
     // The stencils follow the face conditions.
     stencil_cache_.clear();
@@ -436,9 +435,16 @@ class UniformGrid final : public FluidGrid {
   }
 
   void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
+    // The stencils reach the faces of the grid and no ghost: only those are cleared (the
+    // ghosts stay zero from setup).
     for (int c = 0; c < 3; ++c) {
-      std::fill(exchange_[c].begin(), exchange_[c].end(), 0.0);
-      std::fill(exchange_velocity_[c].begin(), exchange_velocity_[c].end(), 0.0);
+      const int faces_x = n_[0] + (c == 0 ? 1 : 0);
+      for (int k = kGhost; k < kGhost + n_[2] + (c == 2 ? 1 : 0); ++k)
+        for (int j = kGhost; j < kGhost + n_[1] + (c == 1 ? 1 : 0); ++j) {
+          const std::size_t row = index(c, kGhost, j, k);
+          std::fill_n(exchange_[c].data() + row, faces_x, 0.0);
+          std::fill_n(exchange_velocity_[c].data() + row, faces_x, 0.0);
+        }
     }
     const double per_volume = 1.0 / (h_ * h_ * h_);
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
@@ -917,50 +923,65 @@ class UniformGrid final : public FluidGrid {
   void build_operator() {
     const std::size_t n = cells();
     const double inv_h2 = 1.0 / (h_ * h_);
-    if (slot_face_.size() != 6 * n) {
-      // The faces around each cell and their kinds, fixed for the grid and its face conditions.
-      slot_face_.assign(6 * n, 0);
-      slot_kind_.assign(6 * n, 0);
-      for (int k = 0; k < n_[2]; ++k)
-        for (int j = 0; j < n_[1]; ++j)
-          for (int i = 0; i < n_[0]; ++i) {
-            const std::array<int, 3> cell{i, j, k};
-            const std::size_t at = cell_index(cell);
-            for (int d = 0; d < 3; ++d)
-              for (int s = 0; s < 2; ++s) {
-                const std::size_t slot = 6 * at + static_cast<std::size_t>(2 * d + s);
-                std::array<int, 3> face{i + kGhost, j + kGhost, k + kGhost};
-                face[d] += s;
-                slot_face_[slot] = static_cast<std::uint32_t>(index(d, face[0], face[1], face[2]));
-                const int other = cell[d] + (s == 0 ? -1 : 1);
-                const FaceKind kind = faces_[static_cast<std::size_t>(2 * d + s)].kind;
-                if (other >= 0 && other < n_[d])
-                  slot_kind_[slot] = 1;
-                else if (kind == FaceKind::Periodic)
-                  slot_kind_[slot] = 1;
-                else if (kind == FaceKind::Outflow)
-                  slot_kind_[slot] = 2;
-              }
-          }
+    const auto nx = static_cast<std::size_t>(n_[0]);
+    if (diagonal_.size() != n) {
       for (auto& w : lo_weight_) w.assign(n, 0.0);
       diagonal_.assign(n, 0.0);
-      zero_row_.assign(static_cast<std::size_t>(n_[0]), 0.0);
+      zero_row_.assign(nx, 0.0);
     }
-    for (std::size_t at = 0; at < n; ++at) {
-      double diagonal = 0.0;
-      for (std::size_t d = 0; d < 3; ++d) {
-        // The coupling across face slot m, and what it adds to the diagonal.
-        auto beta = [&](std::size_t m) { return coefficient_[d][slot_face_[m]] * inv_h2; };
-        auto diagonal_term = [&](std::size_t m) {
-          return slot_kind_[m] == 1 ? beta(m) : slot_kind_[m] == 2 ? 2.0 * beta(m) : 0.0;
-        };
-        const std::size_t lo = 6 * at + 2 * d;
-        lo_weight_[d][at] = slot_kind_[lo] == 1 ? beta(lo) : 0.0;
-        diagonal += diagonal_term(lo);
-        diagonal += diagonal_term(lo + 1);
+    // What a box face adds: the coupling to the wrapped cell (periodic: 1), 2 beta to the
+    // diagonal and no coupling (outflow: the fixed pressure half a cell away), or nothing
+    // (wall); an interior face couples its two cells (1).
+    auto diagonal_scale = [&](int face) {
+      const FaceKind kind = faces_[static_cast<std::size_t>(face)].kind;
+      return kind == FaceKind::Periodic ? 1.0 : kind == FaceKind::Outflow ? 2.0 : 0.0;
+    };
+    auto lo_scale = [&](int face) {
+      return faces_[static_cast<std::size_t>(face)].kind == FaceKind::Periodic ? 1.0 : 0.0;
+    };
+    // Along x, per cell of a row (the same for every row).
+    std::vector<double>& x_scale = x_scale_;
+    x_scale.assign(3 * nx, 1.0);  // lo coupling, lo diagonal, hi diagonal
+    x_scale[0] = lo_scale(0);
+    x_scale[nx] = diagonal_scale(0);
+    x_scale[3 * nx - 1] = diagonal_scale(1);
+    const double* __restrict x_lo_scale = x_scale.data();
+    const double* __restrict x_lo_diagonal = x_scale.data() + nx;
+    const double* __restrict x_hi_diagonal = x_scale.data() + 2 * nx;
+    const std::size_t y_up = strides(1)[1], z_up = strides(2)[2];
+    for (int k = 0; k < n_[2]; ++k)
+      for (int j = 0; j < n_[1]; ++j) {
+        // Along y and z the whole row has the same kinds of faces.
+        const double y_lo = j > 0 ? 1.0 : lo_scale(2), y_lo_diagonal = j > 0 ? 1.0 : diagonal_scale(2),
+                     y_hi_diagonal = j + 1 < n_[1] ? 1.0 : diagonal_scale(3);
+        const double z_lo = k > 0 ? 1.0 : lo_scale(4), z_lo_diagonal = k > 0 ? 1.0 : diagonal_scale(4),
+                     z_hi_diagonal = k + 1 < n_[2] ? 1.0 : diagonal_scale(5);
+        const std::size_t row = cell_index({0, j, k});
+        const double* __restrict cx = coefficient_[0].data() + index(0, kGhost, j + kGhost, k + kGhost);
+        const double* __restrict cy = coefficient_[1].data() + index(1, kGhost, j + kGhost, k + kGhost);
+        const double* __restrict cz = coefficient_[2].data() + index(2, kGhost, j + kGhost, k + kGhost);
+        double* __restrict wx = lo_weight_[0].data() + row;
+        double* __restrict wy = lo_weight_[1].data() + row;
+        double* __restrict wz = lo_weight_[2].data() + row;
+        double* __restrict diagonal = diagonal_.data() + row;
+        for (std::size_t i = 0; i < nx; ++i) {
+          const double bx_lo = cx[i] * inv_h2, bx_hi = cx[i + 1] * inv_h2;
+          const double by_lo = cy[i] * inv_h2, by_hi = cy[i + y_up] * inv_h2;
+          const double bz_lo = cz[i] * inv_h2, bz_hi = cz[i + z_up] * inv_h2;
+          wx[i] = x_lo_scale[i] * bx_lo;
+          wy[i] = y_lo * by_lo;
+          wz[i] = z_lo * bz_lo;
+          // Added in the order x lo, x hi, y lo, y hi, z lo, z hi.
+          double sum = 0.0;
+          sum += x_lo_diagonal[i] * bx_lo;
+          sum += x_hi_diagonal[i] * bx_hi;
+          sum += y_lo_diagonal * by_lo;
+          sum += y_hi_diagonal * by_hi;
+          sum += z_lo_diagonal * bz_lo;
+          sum += z_hi_diagonal * bz_hi;
+          diagonal[i] = sum;
+        }
       }
-      diagonal_[at] = diagonal;
-    }
   }
 
   /// y = -div(beta grad x) on the cells [begin, end), by pieces of x rows: along y and z the
@@ -1403,10 +1424,9 @@ class UniformGrid final : public FluidGrid {
   std::unique_ptr<PoissonFft> fft_;
   std::array<std::array<PressureEnd, 2>, 3> ends_{};
   /// The pressure operator's stencil (build_operator) and the solver's work vectors.
-  std::vector<std::uint32_t> slot_face_;          ///< per cell and face: the face's index
-  std::vector<std::uint8_t> slot_kind_;           ///< 0 none (wall), 1 neighbour, 2 outflow
   std::array<std::vector<double>, 3> lo_weight_;  ///< per direction and cell: lo-face coupling
   std::vector<double> diagonal_, zero_row_;       ///< the diagonal; a row of zero couplings
+  std::vector<double> x_scale_;                   ///< build_operator's factors along a row
   /// Work vectors kept between steps: CG residual, direction and operator product; solid volume
   /// per cell; pressure right-hand side.
   std::array<std::vector<double>, 5> scratch_;
