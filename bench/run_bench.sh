@@ -2,6 +2,8 @@
 # Collapse benchmark: Talus against LIGGGHTS 3.8 on the same input, in the same run, as ratios.
 # Case: ../shared/peers/liggghts (4117 particles, 1315 frozen; Hertz, e = mu = 0.5; dt = 1e-6 s).
 #   bench/run_bench.sh [STEPS]        (default 20000 steps; the peer input runs 100000)
+#   REPS=N bench/run_bench.sh ...      (interleaved repetitions, best taken; default 2: raise it
+#                                       on a machine whose speed changes from minute to minute)
 # Prints particle-steps per second of each program, the ratios, the two-thread speed-up (dry and under water), the
 # cost per particle-step of a 4x larger case, memory per particle, and whether one and two
 # threads give the same final state to the last bit, and what two threads gain on this machine
@@ -12,6 +14,7 @@ root=$(cd "$here/.." && pwd)
 talus=${TALUS:-$root/build/talus}
 peers=${PEERS:-$root/../shared/peers/liggghts}
 steps=${1:-20000}
+reps=${REPS:-2}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp "$peers"/* "$work"/
@@ -46,7 +49,7 @@ run_liggghts() {
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
 declare -a lig t1 t2 w1 w2
-for rep in 1 2; do  # interleaved, so that machine load affects all alike
+for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
   t2+=("$(run_talus 2 in.bench t2_$rep)")
@@ -62,7 +65,7 @@ n=4117
 t1_best=$(best "${t1[@]}"); t2_best=$(best "${t2[@]}"); w1_best=$(best "${w1[@]}"); w2_best=$(best "${w2[@]}")
 rate() { awk -v n="$1" -v s="$steps" -v t="$2" 'BEGIN { printf "%.4g", n * s / t }'; }
 echo "steps: $steps, particles: $n (4x case: $((4 * n)))"
-echo "best of 2 loop times (s):"
+echo "best of $reps loop times (s):"
 if [ $have_liggghts = 1 ]; then
   lig_best=$(best "${lig[@]}")
   echo "  LIGGGHTS 3.8, 1 proc : $lig_best   ($(rate $n "$lig_best") particle-steps/s)"
