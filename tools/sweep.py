@@ -24,6 +24,8 @@ Example:
 
 import argparse
 import csv
+import fcntl
+import io
 import os
 import signal
 import subprocess
@@ -63,11 +65,16 @@ def finished_cases(table):
     if not os.path.exists(table):
         return done
     with open(table, newline="") as stream:
-        for row in csv.DictReader(stream):
-            try:
-                done.add((float(row["a"]), int(float(row["water"]))))
-            except (KeyError, ValueError):
-                continue
+        fcntl.flock(stream, fcntl.LOCK_SH)  # no row half written by another sweep
+        try:
+            rows = list(csv.DictReader(stream))
+        finally:
+            fcntl.flock(stream, fcntl.LOCK_UN)
+    for row in rows:
+        try:
+            done.add((float(row["a"]), int(float(row["water"]))))
+        except (KeyError, TypeError, ValueError):
+            continue
     return done
 
 
@@ -109,14 +116,21 @@ def append_row(table, case_dir, wall_seconds):
     if len(rows) < 2:
         raise RuntimeError("%s/result.csv has no result row" % case_dir)
     header, row = rows[0] + ["wall_s"], rows[-1] + ["%.1f" % wall_seconds]
-    new = not os.path.exists(table) or os.path.getsize(table) == 0
     with open(table, "a", newline="") as stream:
-        writer = csv.writer(stream, lineterminator="\n")
-        if new:
-            writer.writerow(header)
-        writer.writerow(row)
-        stream.flush()
-        os.fsync(stream.fileno())
+        # Sweeps sharing the table append one at a time: the first row's writer, and only it,
+        # sees an empty file and writes the header.
+        fcntl.flock(stream, fcntl.LOCK_EX)
+        try:
+            text = io.StringIO()
+            writer = csv.writer(text, lineterminator="\n")
+            if os.fstat(stream.fileno()).st_size == 0:
+                writer.writerow(header)
+            writer.writerow(row)
+            stream.write(text.getvalue())
+            stream.flush()
+            os.fsync(stream.fileno())
+        finally:
+            fcntl.flock(stream, fcntl.LOCK_UN)
     return dict(zip(header, row))
 
 
@@ -125,18 +139,28 @@ CLAIM = ".sweep_claim"
 
 def claim(folder):
     """Marks the case folder as taken by this process (atomically); False when a live process
-    on this machine holds it. A claim left by a process that is gone is taken over."""
+    on this machine holds it. A claim left by a process that is gone is taken over. The claim
+    file appears with its owner's pid already in it (written aside, then hard-linked into
+    place), so another sweep never reads an empty claim and takes it for a stale one."""
     path = os.path.join(folder, CLAIM)
-    for _ in range(2):
-        try:
-            handle = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
+    mine = "%s.%d" % (path, os.getpid())
+    with open(mine, "w") as stream:
+        stream.write(str(os.getpid()))
+    try:
+        for _ in range(2):
+            try:
+                os.link(mine, path)
+                return True
+            except FileExistsError:
+                pass
             try:
                 with open(path) as stream:
                     owner = int(stream.read().strip() or 0)
             except (OSError, ValueError):
                 owner = 0
-            if owner > 0 and owner != os.getpid():
+            if owner == os.getpid():
+                return True
+            if owner > 0:
                 try:
                     os.kill(owner, 0)
                     return False  # alive
@@ -144,12 +168,13 @@ def claim(folder):
                     pass
                 except PermissionError:
                     return False
-            os.remove(path)
-            continue
-        with os.fdopen(handle, "w") as stream:
-            stream.write(str(os.getpid()))
-        return True
-    return False
+            try:
+                os.remove(path)
+            except FileNotFoundError:
+                pass
+        return False
+    finally:
+        os.remove(mine)
 
 
 def release(folder):
