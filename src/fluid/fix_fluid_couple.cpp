@@ -240,15 +240,23 @@ class FixFluidCouple : public Fix {
                 [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
       id_order_ids_ = p.id;
     }
+    // `volumes` is made only once a grain reaches into the grid without its centre in it
+    // (until then it would be `particles` again).
+    bool split = false;
     for (const std::size_t i : id_order_) {
       if (!(p.mask[i] & group_bit()) || !fluid.overlaps(p.x[i], p.radius[i])) continue;
       const CoupledParticle particle{p.x[i], p.v[i], 2.0 * p.radius[i]};
-      volumes.push_back(particle);
-      if (!fluid.contains(p.x[i])) continue;
+      if (!fluid.contains(p.x[i])) {
+        if (!split) volumes = particles;
+        split = true;
+        volumes.push_back(particle);
+        continue;
+      }
       members.push_back(i);
       particles.push_back(particle);
+      if (split) volumes.push_back(particle);
     }
-    clamped_ = fluid.set_void_fraction(volumes, mode_, alpha_min_);
+    clamped_ = fluid.set_void_fraction(split ? volumes : particles, mode_, alpha_min_);
     max_clamped_ = std::max(max_clamped_, clamped_);
     std::vector<FluidGrid::AtParticle>& at = at_;
     std::vector<double>& beta = beta_;
@@ -295,7 +303,9 @@ class FixFluidCouple : public Fix {
                           std::to_string(sim.step));
     }
     owner_index_ = p.id;
-    owner_ = group_ids(p);
+    owner_.clear();  // group_ids(p), in the vector's own memory
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.mask[i] & group_bit()) owner_.push_back(p.id[i]);
   }
 
   /// beta_ of every coupled particle from the fluid at it (at_), the law over the whole set.
