@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <limits>
 
 namespace talus {
 
@@ -40,13 +41,15 @@ inline double exp_arithmetic(double x) {
   return p * scale;
 }
 
-/// ln x for normal positive x (x below the smallest normal double is taken as it). With
+/// ln x for normal positive x (x below the smallest normal double is taken as it; NaN for x
+/// <= 0, infinite or NaN, so that a bad input cannot pass as a number). With
 /// x = 2^e m, m in [sqrt(1/2), sqrt(2)): ln x = e ln 2 + 2 atanh(s), s = (m - 1) / (m + 1),
 /// |s| <= 0.1716, the series 2 (s + s^3/3 + ... + s^23/23) (truncation below 1e-18).
-inline double log_arithmetic(double x) {
+inline double log_arithmetic(double input) {
   constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kSqrt2 = 1.41421356237309504880, kTwo52 = 4503599627370496.0;
-  x = std::max(x, 2.2250738585072014e-308);
+  const bool valid = input > 0.0 && input <= std::numeric_limits<double>::max();
+  const double x = std::max(input, std::numeric_limits<double>::min());
   const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
   // The biased exponent as a double, exactly: its bits below 2^52's.
   const double biased = std::bit_cast<double>((bits >> 52) | 0x4330000000000000ULL) - kTwo52;
@@ -67,7 +70,7 @@ inline double log_arithmetic(double x) {
   p = p * s2 + 1.0 / 5.0;
   p = p * s2 + 1.0 / 3.0;
   const double atanh_2 = 2.0 * s + 2.0 * s * s2 * p;  // 2 atanh(s), its leading term apart
-  return e * kLn2Hi + (e * kLn2Lo + atanh_2);
+  return valid ? e * kLn2Hi + (e * kLn2Lo + atanh_2) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace talus

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -46,6 +47,12 @@ TEST(Elementary, LogWithinTwoUlpsOverTheNormalDoubles) {
   EXPECT_LT(worst, 2.0);
   EXPECT_EQ(log_arithmetic(1.0), 0.0);
   EXPECT_NEAR(log_arithmetic(2.0), std::numbers::ln2, 1e-16);
+  // No number for what has no logarithm.
+  for (const double bad :
+       {0.0, -1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+    EXPECT_TRUE(std::isnan(log_arithmetic(bad))) << bad;
+  // NaN passes through exp.
+  EXPECT_TRUE(std::isnan(exp_arithmetic(std::numeric_limits<double>::quiet_NaN())));
 }
 
 }  // namespace
