@@ -48,7 +48,6 @@ inline double exp_arithmetic(double x) {
 inline double log_arithmetic(double input) {
   constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kSqrt2 = 1.41421356237309504880, kTwo52 = 4503599627370496.0;
-  const bool valid = input > 0.0 && input <= std::numeric_limits<double>::max();
   const double x = std::max(input, std::numeric_limits<double>::min());
   const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
   // The biased exponent as a double, exactly: its bits below 2^52's.
@@ -70,7 +69,11 @@ inline double log_arithmetic(double input) {
   p = p * s2 + 1.0 / 5.0;
   p = p * s2 + 1.0 / 3.0;
   const double atanh_2 = 2.0 * s + 2.0 * s * s2 * p;  // 2 atanh(s), its leading term apart
-  return valid ? e * kLn2Hi + (e * kLn2Lo + atanh_2) : std::numeric_limits<double>::quiet_NaN();
+  const double value = e * kLn2Hi + (e * kLn2Lo + atanh_2);
+  // Two plain selections (a combined condition keeps GCC from vectorising the callers' loops).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double positive = input > 0.0 ? value : nan;
+  return input <= std::numeric_limits<double>::max() ? positive : nan;
 }
 
 }  // namespace talus
