@@ -197,24 +197,13 @@ void correct_faces(double* __restrict u, double* __restrict stress, const double
 /// p += a d, r -= a q, z = r; returns the sum of r^2.
 double cg_update(double* __restrict p, double* __restrict r, double* __restrict z, const double* __restrict d,
                  const double* __restrict q, double a, std::size_t begin, std::size_t end) {
-  std::array<double, 4> s{};
-  std::size_t i = begin;
-  for (; i + 4 <= end; i += 4)
-    for (std::size_t l = 0; l < 4; ++l) {
-      p[i + l] += a * d[i + l];
-      const double residual = r[i + l] - a * q[i + l];
-      r[i + l] = residual;
-      z[i + l] = residual;
-      s[l] += residual * residual;
-    }
-  for (; i < end; ++i) {
+  return sequential_sum(begin, end, [&](std::size_t i) {
     p[i] += a * d[i];
     const double residual = r[i] - a * q[i];
     r[i] = residual;
     z[i] = residual;
-    s[0] += residual * residual;
-  }
-  return (s[0] + s[1]) + (s[2] + s[3]);
+    return residual * residual;
+  });
 }
 /// The sum of a_i b_i.
 double block_dot(const double* __restrict a, const double* __restrict b, std::size_t begin, std::size_t end) {
