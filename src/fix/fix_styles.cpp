@@ -21,9 +21,10 @@ namespace {
 /// get their own values back, selected without a branch: the spatial sort interleaves frozen
 /// base grains with moving ones in memory, so a branch on it would often be mispredicted).
 void drift(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
-           const Vec3* __restrict torque, const double* __restrict inv_mass, const double* __restrict inv_inertia,
-           const unsigned* __restrict mask, const std::uint8_t* __restrict frozen, unsigned bit, double half,
-           double dt, std::ptrdiff_t begin, std::ptrdiff_t end) {
+           const Vec3* __restrict torque, const double* __restrict inv_mass,
+           const double* __restrict inv_inertia, const unsigned* __restrict mask,
+           const std::uint8_t* __restrict frozen, unsigned bit, double half, double dt, std::ptrdiff_t begin,
+           std::ptrdiff_t end) {
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
     const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
@@ -40,9 +41,9 @@ void drift(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const
 /// Velocity Verlet's second half for the items [begin, end) in the group and not frozen:
 /// v += (dt/2) F/m, omega += (dt/2) T/I (the others selected back without a branch).
 void kick(Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f, const Vec3* __restrict torque,
-          const double* __restrict inv_mass, const double* __restrict inv_inertia, const unsigned* __restrict mask,
-          const std::uint8_t* __restrict frozen, unsigned bit, double half, std::ptrdiff_t begin,
-          std::ptrdiff_t end) {
+          const double* __restrict inv_mass, const double* __restrict inv_inertia,
+          const unsigned* __restrict mask, const std::uint8_t* __restrict frozen, unsigned bit, double half,
+          std::ptrdiff_t begin, std::ptrdiff_t end) {
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
     const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
