@@ -16,39 +16,23 @@
 namespace talus {
 namespace {
 
-/// Velocity Verlet's first half for the items [begin, end) that are in the group `bit` and not
-/// frozen: v += (dt/2) F/m, x += dt v, omega += (dt/2) T/I. Every item is written (the others
-/// get their own values back, selected without a branch: the spatial sort interleaves frozen
-/// base grains with moving ones in memory, so a branch on it would often be mispredicted).
-void drift(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
-           const Vec3* __restrict torque, const double* __restrict inv_mass,
-           const double* __restrict inv_inertia, const unsigned* __restrict mask,
-           const std::uint8_t* __restrict frozen, unsigned bit, double half, double dt, std::ptrdiff_t begin,
-           std::ptrdiff_t end) {
-  for (std::ptrdiff_t i = begin; i < end; ++i) {
-    const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
-    const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
-    const Vec3 x_new = x[i] + dt * v_new;
-    const Vec3 omega_new = omega[i] + (half * inv_inertia[i]) * torque[i];
-    for (int d = 0; d < 3; ++d) {
-      v[i][d] = active ? v_new[d] : v[i][d];
-      x[i][d] = active ? x_new[d] : x[i][d];
-      omega[i][d] = active ? omega_new[d] : omega[i][d];
-    }
-  }
-}
-
-/// Velocity Verlet's second half for the items [begin, end) in the group and not frozen:
-/// v += (dt/2) F/m, omega += (dt/2) T/I (the others selected back without a branch).
-void kick(Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f, const Vec3* __restrict torque,
-          const double* __restrict inv_mass, const double* __restrict inv_inertia,
-          const unsigned* __restrict mask, const std::uint8_t* __restrict frozen, unsigned bit, double half,
-          std::ptrdiff_t begin, std::ptrdiff_t end) {
+/// Half a step of velocity Verlet for the items [begin, end) that are in the group `bit` and
+/// not frozen: v += (dt/2) F/m, omega += (dt/2) T/I, and in the first half (Drift) then
+/// x += dt v. Every item is written (the others get their own values back, selected without a
+/// branch: the spatial sort interleaves frozen base grains with moving ones in memory, so a
+/// branch on it would often be mispredicted).
+template <bool Drift>
+void verlet_half(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
+                 const Vec3* __restrict torque, const double* __restrict inv_mass,
+                 const double* __restrict inv_inertia, const unsigned* __restrict mask,
+                 const std::uint8_t* __restrict frozen, unsigned bit, double half, double dt,
+                 std::ptrdiff_t begin, std::ptrdiff_t end) {
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
     const Vec3 v_new = v[i] + (half * inv_mass[i]) * f[i];
     const Vec3 omega_new = omega[i] + (half * inv_inertia[i]) * torque[i];
     for (int d = 0; d < 3; ++d) {
+      if constexpr (Drift) x[i][d] = active ? x[i][d] + dt * v_new[d] : x[i][d];
       v[i][d] = active ? v_new[d] : v[i][d];
       omega[i][d] = active ? omega_new[d] : omega[i][d];
     }
@@ -75,8 +59,9 @@ class FixNveSphere : public Fix {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
       const auto [begin, end] = member.slab(n);
-      drift(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(), p.inv_mass.data(),
-            p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half, dt, begin, end);
+      verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                        p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
+                        dt, begin, end);
     });
   }
 
@@ -87,8 +72,9 @@ class FixNveSphere : public Fix {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
       const auto [begin, end] = member.slab(n);
-      kick(p.v.data(), p.omega.data(), p.f.data(), p.torque.data(), p.inv_mass.data(), p.inv_inertia.data(),
-           p.mask.data(), p.frozen.data(), bit, half, begin, end);
+      verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                         p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
+                         sim.dt, begin, end);
     });
   }
 };

@@ -124,7 +124,7 @@ class FixFluidCouple : public Fix {
     }
     force_ = std::move(force);
     owner_index_ = p.id;
-    owner_ = group_ids(p);
+    group_ids(p, owner_);
   }
 
   std::optional<double> scalar(const Simulation& sim) const override {
@@ -207,11 +207,15 @@ class FixFluidCouple : public Fix {
   }
 
  private:
-  /// The ids of the group's particles, in memory order.
-  [[nodiscard]] std::vector<std::int64_t> group_ids(const ParticleStore& p) const {
-    std::vector<std::int64_t> ids;
+  /// The ids of the group's particles, in memory order, into `ids` (its memory reused).
+  void group_ids(const ParticleStore& p, std::vector<std::int64_t>& ids) const {
+    ids.clear();
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.mask[i] & group_bit()) ids.push_back(p.id[i]);
+  }
+  [[nodiscard]] std::vector<std::int64_t> group_ids(const ParticleStore& p) const {
+    std::vector<std::int64_t> ids;
+    group_ids(p, ids);
     return ids;
   }
 
@@ -303,9 +307,7 @@ class FixFluidCouple : public Fix {
                           std::to_string(sim.step));
     }
     owner_index_ = p.id;
-    owner_.clear();  // group_ids(p), in the vector's own memory
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.mask[i] & group_bit()) owner_.push_back(p.id[i]);
+    group_ids(p, owner_);
   }
 
   /// beta_ of every coupled particle from the fluid at it (at_), the law over the whole set.

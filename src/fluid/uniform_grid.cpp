@@ -1376,18 +1376,20 @@ class UniformGrid final : public FluidGrid {
       a[m] = w[m] * f[at[m]];
       b[m] = w[m] * g[at[m]];
     }
-    return {((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])),
-            ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]))};
+    return {pairwise_sum(a), pairwise_sum(b)};
   }
 
-  /// sum_m w_m field[node_m], added pairwise (three adds deep rather than a chain of eight).
+  /// The eight terms of a gather added pairwise (three adds deep rather than a chain of eight).
+  static double pairwise_sum(const std::array<double, 8>& a) {
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  }
+
+  /// sum_m w_m field[node_m], added pairwise.
   static double gather(const std::vector<double>& field, const NodeStencil& s) {
     const double* f = field.data();
-    const auto& w = s.weight;
-    const auto& at = s.index;
-    const double x0 = w[0] * f[at[0]] + w[1] * f[at[1]], x1 = w[2] * f[at[2]] + w[3] * f[at[3]],
-                 x2 = w[4] * f[at[4]] + w[5] * f[at[5]], x3 = w[6] * f[at[6]] + w[7] * f[at[7]];
-    return (x0 + x1) + (x2 + x3);
+    std::array<double, 8> a{};
+    for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * f[s.index[m]];
+    return pairwise_sum(a);
   }
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
