@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "contact/hertz_lanes.h"
@@ -48,6 +49,13 @@ void PairGranular::setup(const MaterialTable& materials) {
           make_pair_coefficients(materials.youngs(i), materials.poisson(i), materials.youngs(j),
                                  materials.poisson(j), materials.restitution(i, j), materials.friction(i, j),
                                  materials.rolling_friction(i, j), materials.rolling_damping(i, j));
+  // One set of Hertz constants for every type pair (the pair loop then loads them once).
+  uniform_hertz_ =
+      !table_.empty() && std::all_of(table_.begin(), table_.end(), [&](const PairCoefficients& c) {
+        const PairCoefficients& first = table_.front();
+        return c.y_star == first.y_star && c.g_star == first.g_star && c.damping_n == first.damping_n &&
+               c.damping_t == first.damping_t && c.friction == first.friction;
+      });
 }
 
 PairCoefficients PairGranular::wall_coefficients(const MaterialTable& materials, int type_i,
@@ -151,24 +159,62 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
 }
 
 /// touch[q] = 1 when the spheres of pair q (first[q], second[q]) overlap, else 0: the test of
-/// the pair loops, |x_i - x_j|^2 (minimum image) < (r_i + r_j)^2, for `count` pairs.
-void find_touching(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
-                   const Vec3* __restrict x, const double* __restrict radius, const Domain& domain,
-                   std::size_t count, std::uint8_t* __restrict touch) {
+/// the pair loops, |x_i - x_j|^2 (minimum image) < (r_i + r_j)^2, for `count` pairs. One loop
+/// per combination of periodic directions (Px, Py, Pz), so that the others cost nothing.
+template <bool Px, bool Py, bool Pz>
+void find_touching_in(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                      const Vec3* __restrict x, const double* __restrict radius, const Vec3 length,
+                      std::size_t count, std::uint8_t* __restrict touch) {
   for (std::size_t q = 0; q < count; ++q) {
     const std::uint32_t i = first[q], j = second[q];
     const double radsum = radius[i] + radius[j];
-    touch[q] = norm2(domain.minimum_image(x[i] - x[j])) < radsum * radsum ? 1 : 0;
+    Vec3 del = x[i] - x[j];
+    if constexpr (Px) del.x = MinimumImage::fold(del.x, length.x);
+    if constexpr (Py) del.y = MinimumImage::fold(del.y, length.y);
+    if constexpr (Pz) del.z = MinimumImage::fold(del.z, length.z);
+    touch[q] = norm2(del) < radsum * radsum ? 1 : 0;
   }
 }
 
-/// Whether some pair touched before (was_touching) and no longer does (touch_now).
-bool any_opened(const std::uint8_t* __restrict was_touching, const std::uint8_t* __restrict touch_now,
-                std::size_t count) {
-  std::uint8_t opened = 0;
-  for (std::size_t q = 0; q < count; ++q)
-    opened |= was_touching[q] & static_cast<std::uint8_t>(~touch_now[q]);
-  return opened != 0;
+void find_touching(const std::uint32_t* first, const std::uint32_t* second, const Vec3* x,
+                   const double* radius, const MinimumImage& image, std::size_t count, std::uint8_t* touch) {
+  const auto run = [&](auto px, auto py, auto pz) {
+    find_touching_in<decltype(px)::value, decltype(py)::value, decltype(pz)::value>(
+        first, second, x, radius, image.length, count, touch);
+  };
+  using Yes = std::true_type;
+  using No = std::false_type;
+  const int mask = (image.periodic[0] ? 1 : 0) | (image.periodic[1] ? 2 : 0) | (image.periodic[2] ? 4 : 0);
+  switch (mask) {
+    case 0: run(No{}, No{}, No{}); break;
+    case 1: run(Yes{}, No{}, No{}); break;
+    case 2: run(No{}, Yes{}, No{}); break;
+    case 3: run(Yes{}, Yes{}, No{}); break;
+    case 4: run(No{}, No{}, Yes{}); break;
+    case 5: run(Yes{}, No{}, Yes{}); break;
+    case 6: run(No{}, Yes{}, Yes{}); break;
+    default: run(Yes{}, Yes{}, Yes{}); break;
+  }
+}
+
+/// Calls cleared(q) for every pair q that touched before (was_touching) and no longer does
+/// (touch_now). The flags are compared eight at a time (one 64-bit word each): contacts open
+/// somewhere at most steps, but in few of the words.
+template <class Cleared>
+void for_each_opened(const std::uint8_t* __restrict was_touching, const std::uint8_t* __restrict touch_now,
+                     std::size_t count, Cleared&& cleared) {
+  constexpr std::size_t word = sizeof(std::uint64_t);
+  std::size_t q = 0;
+  for (; q + word <= count; q += word) {
+    std::uint64_t before = 0, now = 0;
+    std::memcpy(&before, was_touching + q, word);
+    std::memcpy(&now, touch_now + q, word);
+    if ((before & ~now) == 0) continue;
+    for (std::size_t k = q; k < q + word; ++k)
+      if (was_touching[k] > touch_now[k]) cleared(k);
+  }
+  for (; q < count; ++q)
+    if (was_touching[q] > touch_now[q]) cleared(q);
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
@@ -186,7 +232,7 @@ bool any_opened(const std::uint8_t* __restrict was_touching, const std::uint8_t*
 void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
-  const Domain& domain = sim.domain;
+  const MinimumImage image = sim.domain.image();
   const double dt = sim.dt;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
   const int team = team_threads(n, kParallelMinimum);
@@ -194,6 +240,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   if (list.contact_scratch.size() < max_threads) list.contact_scratch.resize(max_threads);
   std::vector<std::size_t>& contact_start = list.contact_start;  // prefix sums of the lists' sizes
   contact_start.assign(max_threads + 1, 0);
+  list.contact_inverse_mass.resize(P.size());  // every entry written in phase 1
 
   ThreadTeam::instance().run(team, [&](const TeamMember& member) {
     const auto thread = static_cast<std::size_t>(member.thread());
@@ -215,16 +262,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     // own), then the compaction of the touching ones into the contact list.
     const std::size_t range = end_pair - first_pair;
     find_touching(list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(),
-                  P.radius.data(), domain, range, scratch.touch.data());
+                  P.radius.data(), image, range, scratch.touch.data());
     const std::uint8_t* __restrict touch_now = scratch.touch.data();
     std::uint8_t* __restrict touching = list.touching.data() + first_pair;
-    // Contacts that just opened (rare): their history and results are cleared.
-    if (any_opened(touching, touch_now, range))
-      for (std::size_t q = 0; q < range; ++q)
-        if (touching[q] > touch_now[q]) {
-          list.shear[first_pair + q] = Vec3{};
-          list.pair_result[first_pair + q] = PairResult{};
-        }
+    // Contacts that just opened: their history and results are cleared.
+    for_each_opened(touching, touch_now, range, [&](std::size_t q) {
+      list.shear[first_pair + q] = Vec3{};
+      list.pair_result[first_pair + q] = PairResult{};
+    });
     std::copy(touch_now, touch_now + range, touching);
     std::uint32_t* __restrict contacts = scratch.pair.data();
     std::size_t count = 0;
@@ -233,6 +278,10 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       count += touch_now[q];
     }
     scratch.count = count;
+    // 1/m of the range's particles as the contacts see them (0 for a frozen one).
+    double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
+    for (std::ptrdiff_t k = begin; k < end; ++k)
+      contact_inverse_mass[k] = P.inv_mass[k] * static_cast<double>(1 - P.frozen[k]);
     member.barrier();
     if (thread == 0)
       for (std::size_t t = 0; t < threads; ++t)
@@ -244,55 +293,67 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     const std::size_t mine_begin = total * thread / threads, mine_end = total * (thread + 1) / threads;
     HertzLanes lanes;
     constexpr std::size_t width = HertzLanes::kWidth;
-    std::array<std::uint32_t, width> block_pairs{};
-    std::size_t owner = 0;  // the thread whose list holds contact number g
-    for (std::size_t block = mine_begin; block < mine_end; block += width) {
-      const std::size_t used = std::min(width, mine_end - block);
-      for (std::size_t l = 0; l < width; ++l) {
-        // Padding lanes repeat the block's first contact; their results are not used.
-        const std::size_t g = block + (l < used ? l : 0);
-        while (g >= contact_start[owner + 1]) ++owner;
-        while (g < contact_start[owner]) --owner;
-        const ContactScratch& list_of_owner = list.contact_scratch[owner];
-        const std::size_t slot = g - contact_start[owner];
-        const std::uint32_t p = list_of_owner.pair[slot];
-        block_pairs[l] = p;
-        const std::uint32_t i = list.first[p], j = list.second[p];
-        const Vec3 del = domain.minimum_image(P.x[i] - P.x[j]);
-        const double ri = P.radius[i], rj = P.radius[j];
-        lanes.dx[l] = del.x;
-        lanes.dy[l] = del.y;
-        lanes.dz[l] = del.z;
-        lanes.radius_i[l] = ri;
-        lanes.radius_j[l] = rj;
-        lanes.inverse_mass_i[l] = P.inv_mass[i] * static_cast<double>(1 - P.frozen[i]);
-        lanes.inverse_mass_j[l] = P.inv_mass[j] * static_cast<double>(1 - P.frozen[j]);
-        const Vec3 v = P.v[i] - P.v[j];
-        const Vec3 w = ri * P.omega[i] + rj * P.omega[j];
-        lanes.vx[l] = v.x;
-        lanes.vy[l] = v.y;
-        lanes.vz[l] = v.z;
-        lanes.wx[l] = w.x;
-        lanes.wy[l] = w.y;
-        lanes.wz[l] = w.z;
-        const PairCoefficients& c = pair.coefficients(P.type[i], P.type[j]);
-        lanes.y_star[l] = c.y_star;
-        lanes.g_star[l] = c.g_star;
-        lanes.damping_n[l] = c.damping_n;
-        lanes.damping_t[l] = c.damping_t;
-        lanes.friction[l] = c.friction;
-        lanes.sx[l] = list.shear[p].x;
-        lanes.sy[l] = list.shear[p].y;
-        lanes.sz[l] = list.shear[p].z;
+    // The constants of one type pair in every lane; with uniform constants they are not
+    // touched again.
+    auto set_coefficients = [&](std::size_t l, const PairCoefficients& c) {
+      lanes.y_star[l] = c.y_star;
+      lanes.g_star[l] = c.g_star;
+      lanes.damping_n[l] = c.damping_n;
+      lanes.damping_t[l] = c.damping_t;
+      lanes.friction[l] = c.friction;
+    };
+    auto evaluate_blocks = [&](auto uniform) {
+      std::array<std::uint32_t, width> block_pairs{};
+      std::size_t owner = 0;  // the thread whose list holds contact number g
+      for (std::size_t block = mine_begin; block < mine_end; block += width) {
+        const std::size_t used = std::min(width, mine_end - block);
+        for (std::size_t l = 0; l < width; ++l) {
+          // Padding lanes repeat the block's first contact; their results are not used.
+          const std::size_t g = block + (l < used ? l : 0);
+          while (g >= contact_start[owner + 1]) ++owner;
+          while (g < contact_start[owner]) --owner;
+          const ContactScratch& list_of_owner = list.contact_scratch[owner];
+          const std::size_t slot = g - contact_start[owner];
+          const std::uint32_t p = list_of_owner.pair[slot];
+          block_pairs[l] = p;
+          const std::uint32_t i = list.first[p], j = list.second[p];
+          const Vec3 del = image(P.x[i] - P.x[j]);
+          const double ri = P.radius[i], rj = P.radius[j];
+          lanes.dx[l] = del.x;
+          lanes.dy[l] = del.y;
+          lanes.dz[l] = del.z;
+          lanes.radius_i[l] = ri;
+          lanes.radius_j[l] = rj;
+          lanes.inverse_mass_i[l] = list.contact_inverse_mass[i];
+          lanes.inverse_mass_j[l] = list.contact_inverse_mass[j];
+          const Vec3 v = P.v[i] - P.v[j];
+          const Vec3 w = ri * P.omega[i] + rj * P.omega[j];
+          lanes.vx[l] = v.x;
+          lanes.vy[l] = v.y;
+          lanes.vz[l] = v.z;
+          lanes.wx[l] = w.x;
+          lanes.wy[l] = w.y;
+          lanes.wz[l] = w.z;
+          if constexpr (!decltype(uniform)::value)
+            set_coefficients(l, pair.coefficients(P.type[i], P.type[j]));
+          lanes.sx[l] = list.shear[p].x;
+          lanes.sy[l] = list.shear[p].y;
+          lanes.sz[l] = list.shear[p].z;
+        }
+        evaluate_hertz_lanes(lanes, dt);
+        for (std::size_t l = 0; l < used; ++l) {
+          const std::uint32_t p = block_pairs[l];
+          list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
+          list.pair_result[p] = PairResult{Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]},
+                                           Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]}};
+        }
       }
-      evaluate_hertz_lanes(lanes, dt);
-      for (std::size_t l = 0; l < used; ++l) {
-        const std::uint32_t p = block_pairs[l];
-        list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
-        list.pair_result[p] = PairResult{Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]},
-                                         Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]}};
-      }
-    }
+    };
+    if (pair.uniform_hertz_coefficients()) {
+      for (std::size_t l = 0; l < width; ++l) set_coefficients(l, pair.coefficients(1, 1));
+      evaluate_blocks(std::true_type{});
+    } else
+      evaluate_blocks(std::false_type{});
 
     member.barrier();
     // 3. Each particle of the range: the pairs where it is first, from this thread's list of

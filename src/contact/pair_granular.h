@@ -31,6 +31,9 @@ class PairGranular {
   [[nodiscard]] const PairCoefficients& coefficients(int type_i, int type_j) const {
     return table_[static_cast<std::size_t>((type_i - 1) * ntypes_ + (type_j - 1))];
   }
+  /// Whether every type pair has the same Hertz constants (Y*, G*, damping, friction): the
+  /// pair loop then loads them once instead of per contact.
+  [[nodiscard]] bool uniform_hertz_coefficients() const { return uniform_hertz_; }
   /// The constants for a particle of type_i against a wall of type_w (same law).
   [[nodiscard]] PairCoefficients wall_coefficients(const MaterialTable& materials, int type_i,
                                                    int type_w) const;
@@ -50,6 +53,7 @@ class PairGranular {
   ContactSettings settings_;
   int ntypes_ = 0;
   std::vector<PairCoefficients> table_;
+  bool uniform_hertz_ = false;
 };
 
 /// The rolling model named `cdt`, `epsd` or `off` (pair_style and fix wall/gran).

@@ -8,6 +8,30 @@
 
 namespace talus {
 
+/// The minimum-image displacement of a box, with its periodic flags and lengths held by value:
+/// a hot loop makes one and keeps it in registers (a Domain reached through a reference is
+/// read again after every byte store, which may alias it). Same bits as Domain::minimum_image.
+struct MinimumImage {
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 length;
+
+  /// One component brought into [-l/2, l/2]: delta - l above l/2, delta + l below -l/2 (two
+  /// selects, no branch).
+  static double fold(double delta, double l) {
+    const double half = 0.5 * l;
+    double folded = delta;
+    folded = delta > half ? delta - l : folded;
+    folded = delta < -half ? delta + l : folded;
+    return folded;
+  }
+  [[nodiscard]] Vec3 operator()(Vec3 delta) const {
+    if (periodic[0]) delta.x = fold(delta.x, length.x);
+    if (periodic[1]) delta.y = fold(delta.y, length.y);
+    if (periodic[2]) delta.z = fold(delta.z, length.z);
+    return delta;
+  }
+};
+
 /// An axis-aligned box; `p` directions wrap, `f` directions are fixed (leaving is an error).
 struct Domain {
   bool created = false;
@@ -25,18 +49,13 @@ struct Domain {
 
   /// The minimum-image displacement for `delta` = b - a.
   [[nodiscard]] Vec3 minimum_image(Vec3 delta) const {
-    if (periodic[0]) delta.x = fold(delta.x, hi.x - lo.x);
-    if (periodic[1]) delta.y = fold(delta.y, hi.y - lo.y);
-    if (periodic[2]) delta.z = fold(delta.z, hi.z - lo.z);
+    if (periodic[0]) delta.x = MinimumImage::fold(delta.x, hi.x - lo.x);
+    if (periodic[1]) delta.y = MinimumImage::fold(delta.y, hi.y - lo.y);
+    if (periodic[2]) delta.z = MinimumImage::fold(delta.z, hi.z - lo.z);
     return delta;
   }
-
-  /// One component of the minimum image: brings delta into [-l/2, l/2].
-  static double fold(double delta, double l) {
-    if (delta > 0.5 * l) return delta - l;
-    if (delta < -0.5 * l) return delta + l;
-    return delta;
-  }
+  /// The minimum image as a value (for loops).
+  [[nodiscard]] MinimumImage image() const { return {periodic, Vec3{hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}}; }
 
   /// Wraps a position back into the box along periodic directions.
   void wrap(Vec3& p) const {

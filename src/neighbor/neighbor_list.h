@@ -67,9 +67,9 @@ class NeighborList {
   /// Whether particle i, now at x, moved more than skin/2 since the last build (the test of
   /// moved_too_far for one particle, for loops that do other work on the way). The caller checks
   /// that the particle count is that of the last build (built_for).
-  [[nodiscard]] bool moved_too_far(std::size_t i, const Vec3& x, const Domain& domain) const {
+  [[nodiscard]] bool moved_too_far(std::size_t i, const Vec3& x, const MinimumImage& image) const {
     // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
-    return !(norm2(domain.minimum_image(x - x_at_build_[i])) <= 0.25 * skin_ * skin_);
+    return !(norm2(image(x - x_at_build_[i])) <= 0.25 * skin_ * skin_);
   }
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
   /// Forgets all pairs and history (after particles were added or removed between runs the
@@ -101,6 +101,8 @@ class NeighborList {
   std::vector<ContactScratch> contact_scratch;
   /// Where each thread's touching pairs start in the numbering of all touching pairs.
   std::vector<std::size_t> contact_start;
+  /// Per particle, 1/m as the Hertz pair loop's contacts see it (0 when frozen), set each step.
+  std::vector<double> contact_inverse_mass;
 
  private:
   std::vector<Vec3> x_at_build_;

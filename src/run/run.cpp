@@ -108,11 +108,20 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
     return true;
   }
   const auto n = static_cast<std::ptrdiff_t>(p.size());
-  return parallel_any(n, kParallelMinimum, [&](std::ptrdiff_t i) {
-    if (periodic) domain.wrap(p.x[i]);
+  // The box by value: the stores below could alias it, and it would be read again each time.
+  const MinimumImage image = domain.image();
+  const Vec3 lo = domain.lo, hi = domain.hi;
+  return parallel_any(n, kParallelMinimum, [&, image, lo, hi](std::ptrdiff_t i) {
+    Vec3 x = p.x[i];
+    if (periodic) {
+      if (image.periodic[0]) Domain::wrap_axis(x.x, lo.x, hi.x);
+      if (image.periodic[1]) Domain::wrap_axis(x.y, lo.y, hi.y);
+      if (image.periodic[2]) Domain::wrap_axis(x.z, lo.z, hi.z);
+      p.x[i] = x;
+    }
     p.f[i] = Vec3{};
     p.torque[i] = Vec3{};
-    return check_moved && list.moved_too_far(static_cast<std::size_t>(i), p.x[i], domain);
+    return check_moved && list.moved_too_far(static_cast<std::size_t>(i), x, image);
   });
 }
 

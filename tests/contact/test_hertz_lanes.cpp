@@ -1,10 +1,12 @@
 // The SIMD Hertz pair loop gives the bits of the scalar reference loop: forces, torques and
 // the updated tangential histories of a collapsing pile (sliding and sticking contacts, frozen
-// partners), on one and on two threads.
+// partners, contacts that open), on one and on two threads, with one material for all type
+// pairs (constants loaded once) and with constants per type pair.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cstring>
+#include <string>
 
 #include "support/dem_fixture.h"
 
@@ -15,46 +17,95 @@ bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
 
-TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
+/// A pile of 2,400 grains (enough for the threaded path) collapsing on a frozen base for 1500
+/// steps, with the given material and contact commands.
+std::string collapse_script(const std::string& materials) {
+  return "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\ncreate_box 2 "
+         "box\n" +
+         materials +
+         "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
+         "region base block 0 0.06 0 0.001 0 0.006\ncreate_particles 2 lattice base diameter constant 0.001 "
+         "density 2650\n"
+         "region column block 0 0.02 0.001 0.02 0 0.006\n"
+         "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
+         "group base type 2\nfix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
+         "fix back all wall/gran xplane 0 type 1\nfix move all nve/sphere\nrun 1500\n";
+}
+
+/// Compares the SIMD pair loop (1 and 2 threads) with the scalar reference loop on the pile's
+/// last state, and on that state with every seventh grain moved up by a tenth of its
+/// diameter, so that some contacts open (their history and results are cleared) and others
+/// press harder. Returns the number of contacts that opened.
+std::size_t compare_with_reference(const std::string& materials, bool uniform) {
   testing::ScriptRunner runner;
-  // 2,400 grains (enough for the threaded path) collapsing on a frozen base for 1500 steps.
-  runner.run(
-      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\ncreate_box 2 "
-      "box\n"
-      "material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"
-      "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
-      "region base block 0 0.06 0 0.001 0 0.006\ncreate_particles 2 lattice base diameter constant 0.001 "
-      "density 2650\n"
-      "region column block 0 0.02 0.001 0.02 0 0.006\n"
-      "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
-      "group base type 2\nfix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
-      "fix back all wall/gran xplane 0 type 1\nfix move all nve/sphere\nrun 1500\n");
+  runner.run(collapse_script(materials));
   Simulation& sim = runner.interpreter().simulation();
-  ASSERT_GT(sim.particles.size(), 2048u);
-  ASSERT_GT(sim.neighbors.touching_count(), 3000u);
-  const std::vector<Vec3> shear = sim.neighbors.shear;
-  const std::vector<std::uint8_t> touching = sim.neighbors.touching;
-  auto evaluate = [&](bool lanes, int threads) {
-    sim.neighbors.shear = shear;
-    sim.neighbors.touching = touching;
-    std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
-    std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
-    const int before = omp_get_max_threads();
-    omp_set_num_threads(threads);
-    if (lanes)
-      sim.pair->compute(sim);
-    else
-      sim.pair->compute_reference(sim);
-    omp_set_num_threads(before);
-    return std::vector<std::vector<Vec3>>{sim.particles.f, sim.particles.torque, sim.neighbors.shear};
-  };
-  const auto reference = evaluate(false, 1);
-  for (int threads : {1, 2}) {
-    const auto result = evaluate(true, threads);
-    EXPECT_TRUE(same_bits(result[0], reference[0])) << "forces differ, " << threads << " thread(s)";
-    EXPECT_TRUE(same_bits(result[1], reference[1])) << "torques differ, " << threads << " thread(s)";
-    EXPECT_TRUE(same_bits(result[2], reference[2])) << "shear histories differ, " << threads << " thread(s)";
+  EXPECT_EQ(sim.pair->uniform_hertz_coefficients(), uniform);
+  EXPECT_GT(sim.particles.size(), 2048u);
+  EXPECT_GT(sim.neighbors.touching_count(), 3000u);
+  const std::vector<Vec3> settled = sim.particles.x;  // copies: the loop below sets x from them
+  std::vector<Vec3> moved = settled;
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    if (sim.particles.id[i] % 7 == 0) moved[i].y += 0.2 * sim.particles.radius[i];
+  const std::size_t touching_before = sim.neighbors.touching_count();
+  std::size_t opened = 0;
+  for (const std::vector<Vec3>* positions : {&settled, static_cast<const std::vector<Vec3>*>(&moved)}) {
+    sim.particles.x = *positions;
+    const std::vector<Vec3> shear = sim.neighbors.shear;
+    const std::vector<std::uint8_t> touching = sim.neighbors.touching;
+    auto evaluate = [&](bool lanes, int threads) {
+      sim.neighbors.shear = shear;
+      sim.neighbors.touching = touching;
+      std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+      std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+      const int before = omp_get_max_threads();
+      omp_set_num_threads(threads);
+      if (lanes)
+        sim.pair->compute(sim);
+      else
+        sim.pair->compute_reference(sim);
+      omp_set_num_threads(before);
+      return std::vector<std::vector<Vec3>>{sim.particles.f, sim.particles.torque, sim.neighbors.shear};
+    };
+    const auto reference = evaluate(false, 1);
+    for (int threads : {1, 2}) {
+      const auto result = evaluate(true, threads);
+      EXPECT_TRUE(same_bits(result[0], reference[0])) << "forces differ, " << threads << " thread(s)";
+      EXPECT_TRUE(same_bits(result[1], reference[1])) << "torques differ, " << threads << " thread(s)";
+      EXPECT_TRUE(same_bits(result[2], reference[2]))
+          << "shear histories differ, " << threads << " thread(s)";
+    }
+    if (positions == &moved) {
+      for (std::size_t p = 0; p < touching.size(); ++p)
+        if (touching[p] && !sim.neighbors.touching[p]) ++opened;
+      sim.particles.x = settled;
+      sim.neighbors.shear = shear;
+      sim.neighbors.touching = touching;
+    }
   }
+  EXPECT_EQ(sim.neighbors.touching_count(), touching_before);
+  return opened;
+}
+
+TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBitWithPerTypeMaterials) {
+  // Base grains stiffer and rougher than the column's: every type pair has other constants.
+  const std::size_t opened = compare_with_reference(
+      "material 1 youngs 5e9 poisson 0.24\nmaterial 2 youngs 2e10 poisson 0.3\n"
+      "contact 1 1 restitution 0.5 friction 0.5\ncontact 1 2 restitution 0.6 friction 0.7\n"
+      "contact 2 2 restitution 0.7 friction 0.9\n",
+      false);
+  EXPECT_GT(opened, 100u);
+}
+
+TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
+  EXPECT_GT(compare_with_reference(
+                "material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n", true),
+            100u);
+  // The sliding check below runs on a fresh pile of the same materials.
+  testing::ScriptRunner runner;
+  runner.run(
+      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
+  Simulation& sim = runner.interpreter().simulation();
   // Some contacts slide (Coulomb limit) and some stick, so both branches were compared.
   std::size_t sliding = 0;
   for (std::size_t p = 0; p < sim.neighbors.pair_count(); ++p) {
