@@ -158,13 +158,23 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   });
 }
 
-/// touch[q] = 1 when the spheres of pair q (first[q], second[q]) overlap, else 0: the test of
-/// the pair loops, |x_i - x_j|^2 (minimum image) < (r_i + r_j)^2, for `count` pairs. One loop
-/// per combination of periodic directions (Px, Py, Pz), so that the others cost nothing.
+/// What phase 1 of the Hertz pair loop found in a range of pairs.
+struct TouchCounts {
+  std::size_t contacts = 0, opened = 0;
+};
+
+/// Phase 1 of the Hertz pair loop for the `count` pairs from number `first_pair`: whether each
+/// touches now, |x_i - x_j|^2 (minimum image) < (r_i + r_j)^2, written over its flag in
+/// `touching`; the touching pairs are listed in `contacts` and those that touched before and
+/// no longer do in `opened` (branch-free compactions: every pair is written at the end of
+/// each list, which grows by one when the pair belongs there). One loop per combination of
+/// periodic directions (Px, Py, Pz), so that the others cost nothing.
 template <bool Px, bool Py, bool Pz>
-void find_touching_in(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
-                      const Vec3* __restrict x, const double* __restrict radius, const Vec3 length,
-                      std::size_t count, std::uint8_t* __restrict touch) {
+TouchCounts find_touching_in(const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                             const Vec3* __restrict x, const double* __restrict radius, const Vec3 length,
+                             std::uint32_t first_pair, std::size_t count, std::uint8_t* __restrict touching,
+                             std::uint32_t* __restrict contacts, std::uint32_t* __restrict opened) {
+  std::size_t touching_count = 0, opened_count = 0;
   for (std::size_t q = 0; q < count; ++q) {
     const std::uint32_t i = first[q], j = second[q];
     const double radsum = radius[i] + radius[j];
@@ -172,49 +182,39 @@ void find_touching_in(const std::uint32_t* __restrict first, const std::uint32_t
     if constexpr (Px) del.x = MinimumImage::fold(del.x, length.x);
     if constexpr (Py) del.y = MinimumImage::fold(del.y, length.y);
     if constexpr (Pz) del.z = MinimumImage::fold(del.z, length.z);
-    touch[q] = norm2(del) < radsum * radsum ? 1 : 0;
+    const std::uint8_t now = norm2(del) < radsum * radsum ? 1 : 0;
+    const std::uint8_t before = touching[q];
+    touching[q] = now;
+    const auto pair = first_pair + static_cast<std::uint32_t>(q);
+    contacts[touching_count] = pair;
+    touching_count += now;
+    opened[opened_count] = pair;
+    opened_count += before & (now ^ 1u);
   }
+  return {touching_count, opened_count};
 }
 
-void find_touching(const std::uint32_t* first, const std::uint32_t* second, const Vec3* x,
-                   const double* radius, const MinimumImage& image, std::size_t count, std::uint8_t* touch) {
+TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* second, const Vec3* x,
+                          const double* radius, const MinimumImage& image, std::uint32_t first_pair,
+                          std::size_t count, std::uint8_t* touching, std::uint32_t* contacts,
+                          std::uint32_t* opened) {
   const auto run = [&](auto px, auto py, auto pz) {
-    find_touching_in<decltype(px)::value, decltype(py)::value, decltype(pz)::value>(
-        first, second, x, radius, image.length, count, touch);
+    return find_touching_in<decltype(px)::value, decltype(py)::value, decltype(pz)::value>(
+        first, second, x, radius, image.length, first_pair, count, touching, contacts, opened);
   };
   using Yes = std::true_type;
   using No = std::false_type;
   const int mask = (image.periodic[0] ? 1 : 0) | (image.periodic[1] ? 2 : 0) | (image.periodic[2] ? 4 : 0);
   switch (mask) {
-    case 0: run(No{}, No{}, No{}); break;
-    case 1: run(Yes{}, No{}, No{}); break;
-    case 2: run(No{}, Yes{}, No{}); break;
-    case 3: run(Yes{}, Yes{}, No{}); break;
-    case 4: run(No{}, No{}, Yes{}); break;
-    case 5: run(Yes{}, No{}, Yes{}); break;
-    case 6: run(No{}, Yes{}, Yes{}); break;
-    default: run(Yes{}, Yes{}, Yes{}); break;
+    case 0: return run(No{}, No{}, No{});
+    case 1: return run(Yes{}, No{}, No{});
+    case 2: return run(No{}, Yes{}, No{});
+    case 3: return run(Yes{}, Yes{}, No{});
+    case 4: return run(No{}, No{}, Yes{});
+    case 5: return run(Yes{}, No{}, Yes{});
+    case 6: return run(No{}, Yes{}, Yes{});
+    default: return run(Yes{}, Yes{}, Yes{});
   }
-}
-
-/// Calls cleared(q) for every pair q that touched before (was_touching) and no longer does
-/// (touch_now). The flags are compared eight at a time (one 64-bit word each): contacts open
-/// somewhere at most steps, but in few of the words.
-template <class Cleared>
-void for_each_opened(const std::uint8_t* __restrict was_touching, const std::uint8_t* __restrict touch_now,
-                     std::size_t count, Cleared&& cleared) {
-  constexpr std::size_t word = sizeof(std::uint64_t);
-  std::size_t q = 0;
-  for (; q + word <= count; q += word) {
-    std::uint64_t before = 0, now = 0;
-    std::memcpy(&before, was_touching + q, word);
-    std::memcpy(&now, touch_now + q, word);
-    if ((before & ~now) == 0) continue;
-    for (std::size_t k = q; k < q + word; ++k)
-      if (was_touching[k] > touch_now[k]) cleared(k);
-  }
-  for (; q < count; ++q)
-    if (was_touching[q] > touch_now[q]) cleared(q);
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
@@ -258,25 +258,17 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
     scratch.resize(end_pair - first_pair);
 
-    // 1. Which pairs touch: the overlap test of every pair (a loop with no store but its
-    // own), then the compaction of the touching ones into the contact list.
+    // 1. Which pairs touch, listed; contacts that just opened have their history and results
+    // cleared.
     const std::size_t range = end_pair - first_pair;
-    find_touching(list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(),
-                  P.radius.data(), image, range, scratch.touch.data());
-    const std::uint8_t* __restrict touch_now = scratch.touch.data();
-    std::uint8_t* __restrict touching = list.touching.data() + first_pair;
-    // Contacts that just opened: their history and results are cleared.
-    for_each_opened(touching, touch_now, range, [&](std::size_t q) {
-      list.shear[first_pair + q] = Vec3{};
-      list.pair_result[first_pair + q] = PairResult{};
-    });
-    std::copy(touch_now, touch_now + range, touching);
-    std::uint32_t* __restrict contacts = scratch.pair.data();
-    std::size_t count = 0;
-    for (std::size_t q = 0; q < range; ++q) {  // branch-free compaction
-      contacts[count] = first_pair + static_cast<std::uint32_t>(q);
-      count += touch_now[q];
+    const TouchCounts found = find_touching(
+        list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(), P.radius.data(), image,
+        first_pair, range, list.touching.data() + first_pair, scratch.pair.data(), scratch.opened.data());
+    for (std::size_t k = 0; k < found.opened; ++k) {
+      list.shear[scratch.opened[k]] = Vec3{};
+      list.pair_result[scratch.opened[k]] = PairResult{};
     }
+    const std::size_t count = found.contacts;
     scratch.count = count;
     // 1/m of the range's particles as the contacts see them (0 for a frozen one).
     double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
@@ -307,15 +299,23 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       std::size_t owner = 0;  // the thread whose list holds contact number g
       for (std::size_t block = mine_begin; block < mine_end; block += width) {
         const std::size_t used = std::min(width, mine_end - block);
+        while (block >= contact_start[owner + 1]) ++owner;
+        if (used == width && block + width <= contact_start[owner + 1]) {
+          // The whole block in one thread's list (nearly always).
+          const std::uint32_t* pairs =
+              list.contact_scratch[owner].pair.data() + (block - contact_start[owner]);
+          std::copy(pairs, pairs + width, block_pairs.begin());
+        } else {
+          for (std::size_t l = 0; l < width; ++l) {
+            // Padding lanes repeat the block's first contact; their results are not used.
+            const std::size_t g = block + (l < used ? l : 0);
+            std::size_t holder = owner;
+            while (g >= contact_start[holder + 1]) ++holder;
+            block_pairs[l] = list.contact_scratch[holder].pair[g - contact_start[holder]];
+          }
+        }
         for (std::size_t l = 0; l < width; ++l) {
-          // Padding lanes repeat the block's first contact; their results are not used.
-          const std::size_t g = block + (l < used ? l : 0);
-          while (g >= contact_start[owner + 1]) ++owner;
-          while (g < contact_start[owner]) --owner;
-          const ContactScratch& list_of_owner = list.contact_scratch[owner];
-          const std::size_t slot = g - contact_start[owner];
-          const std::uint32_t p = list_of_owner.pair[slot];
-          block_pairs[l] = p;
+          const std::uint32_t p = block_pairs[l];
           const std::uint32_t i = list.first[p], j = list.second[p];
           const Vec3 del = image(P.x[i] - P.x[j]);
           const double ri = P.radius[i], rj = P.radius[j];

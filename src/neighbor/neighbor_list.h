@@ -46,12 +46,12 @@ struct PairResult {
 
 /// The touching pairs found by one thread in one force evaluation.
 struct ContactScratch {
-  std::vector<std::uint32_t> pair;  ///< pair indices; the first `count` are in use
-  std::vector<std::uint8_t> touch;  ///< per pair of the thread's rows: whether it touches now
+  std::vector<std::uint32_t> pair;    ///< pair indices; the first `count` are in use
+  std::vector<std::uint32_t> opened;  ///< pairs whose contact opened in this evaluation
   std::size_t count = 0;
   void resize(std::size_t size) {
     pair.resize(size);
-    touch.resize(size);
+    opened.resize(size);
   }
 };
 
