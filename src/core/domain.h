@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include "core/vec3.h"
 
@@ -63,9 +64,30 @@ struct Domain {
     if (periodic[1]) wrap_axis(p.y, lo.y, hi.y);
     if (periodic[2]) wrap_axis(p.z, lo.z, hi.z);
   }
-  /// One coordinate brought into [lo, hi) by whole box lengths.
+  /// wrap_axis for a coordinate at most about one box length out, without a branch (for loops
+  /// over particles): c - l at or above hi, c + l below lo. Where that does not land in [lo,
+  /// hi), c is returned as it was (for wrap_axis) and `outside` is set; where it does, the
+  /// result is wrap_axis's to the bit.
+  static double wrap_axis_once(double c, double lo, double hi, bool& outside) {
+    const double l = hi - lo;
+    double wrapped = c >= hi ? c - l : c;
+    wrapped = wrapped < lo ? wrapped + l : wrapped;
+    const bool landed = wrapped >= lo && wrapped < hi;
+    outside |= !landed;
+    return landed ? wrapped : c;
+  }
+  /// One coordinate brought into [lo, hi) by whole box lengths, one at a time. A coordinate
+  /// that is not finite is left as it is (the run's particle check reports it), and one more
+  /// than 16 box lengths out (a blown-up particle) is folded by fmod instead of a long loop.
   static void wrap_axis(double& c, double lo, double hi) {
     const double l = hi - lo;
+    if (!std::isfinite(c)) return;
+    if (std::fabs(c - lo) > 16.0 * l) {
+      c = lo + std::fmod(c - lo, l);
+      if (c < lo) c += l;
+      if (c >= hi) c = lo;
+      return;
+    }
     while (c >= hi) c -= l;
     while (c < lo) c += l;
   }

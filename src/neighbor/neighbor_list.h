@@ -64,13 +64,12 @@ class NeighborList {
   /// True when some particle moved more than skin/2 since the last build (or the particle
   /// count changed). Global ids must stay below 2^63.
   [[nodiscard]] bool moved_too_far(const ParticleStore& particles, const Domain& domain) const;
-  /// Whether particle i, now at x, moved more than skin/2 since the last build (the test of
-  /// moved_too_far for one particle, for loops that do other work on the way). The caller checks
-  /// that the particle count is that of the last build (built_for).
-  [[nodiscard]] bool moved_too_far(std::size_t i, const Vec3& x, const MinimumImage& image) const {
-    // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
-    return !(norm2(image(x - x_at_build_[i])) <= 0.25 * skin_ * skin_);
-  }
+  /// The positions at the last build and (skin/2)^2, for loops that test each particle on the
+  /// way (|minimum image of x - x_at_build|^2 > limit; the caller checks that the particle count is that
+  /// of the last build, built_for). "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a
+  /// rebuild.
+  [[nodiscard]] const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
+  [[nodiscard]] double move_limit2() const { return 0.25 * skin_ * skin_; }
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
   /// Forgets all pairs and history (after particles were added or removed between runs the
   /// next build still transfers history by id).

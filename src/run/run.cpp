@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -90,6 +91,34 @@ void compute_forces_afresh(Simulation& sim) {
   compute_forces(sim);
 }
 
+/// wrap_zero_and_check on the particles [begin, end): positions wrapped into the periodic
+/// directions (the bits of Domain::wrap), forces and torques zeroed, and whether one moved more
+/// than sqrt(limit2) from its position at the last build (minimum image) when `check_moved`.
+/// The values are the box's, by value: nothing stored here can change them.
+bool wrap_zero_and_check_range(Vec3* __restrict x, Vec3* __restrict force, Vec3* __restrict torque,
+                               const Vec3* __restrict built, const Vec3 lo, const Vec3 hi,
+                               const MinimumImage image, bool check_moved, double limit2,
+                               std::ptrdiff_t begin, std::ptrdiff_t end) {
+  bool outside = false;
+  if (image.periodic[0] || image.periodic[1] || image.periodic[2])
+    for (std::ptrdiff_t i = begin; i < end; ++i) {
+      if (image.periodic[0]) x[i].x = Domain::wrap_axis_once(x[i].x, lo.x, hi.x, outside);
+      if (image.periodic[1]) x[i].y = Domain::wrap_axis_once(x[i].y, lo.y, hi.y, outside);
+      if (image.periodic[2]) x[i].z = Domain::wrap_axis_once(x[i].z, lo.z, hi.z, outside);
+    }
+  if (outside)  // a particle more than a box length out: the loops of Domain::wrap_axis
+    for (std::ptrdiff_t i = begin; i < end; ++i)
+      for (int d = 0; d < 3; ++d)
+        if (image.periodic[d]) Domain::wrap_axis(x[i][d], lo[d], hi[d]);
+  std::fill(force + begin, force + end, Vec3{});
+  std::fill(torque + begin, torque + end, Vec3{});
+  if (!check_moved) return false;
+  bool moved = false;
+  // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
+  for (std::ptrdiff_t i = begin; i < end; ++i) moved |= !(norm2(image(x[i] - built[i])) <= limit2);
+  return moved;
+}
+
 /// The per-particle work between the drift and the force evaluation of a step, in one pass:
 /// positions wrapped across periodic faces, forces and torques zeroed (the drift used the old
 /// ones), and, when `check_moved`, whether a particle moved more than skin/2 since the last
@@ -98,7 +127,6 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
   ParticleStore& p = sim.particles;
   const Domain& domain = sim.domain;
   const NeighborList& list = sim.neighbors;
-  const bool periodic = domain.periodic[0] || domain.periodic[1] || domain.periodic[2];
   // A changed particle count means a rebuild anyway (and no per-particle comparison).
   if (check_moved && !list.built_for(p.size())) {
     check_moved = false;
@@ -108,21 +136,17 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
     return true;
   }
   const auto n = static_cast<std::ptrdiff_t>(p.size());
-  // The box by value: the stores below could alias it, and it would be read again each time.
   const MinimumImage image = domain.image();
-  const Vec3 lo = domain.lo, hi = domain.hi;
-  return parallel_any(n, kParallelMinimum, [&, image, lo, hi](std::ptrdiff_t i) {
-    Vec3 x = p.x[i];
-    if (periodic) {
-      if (image.periodic[0]) Domain::wrap_axis(x.x, lo.x, hi.x);
-      if (image.periodic[1]) Domain::wrap_axis(x.y, lo.y, hi.y);
-      if (image.periodic[2]) Domain::wrap_axis(x.z, lo.z, hi.z);
-      p.x[i] = x;
-    }
-    p.f[i] = Vec3{};
-    p.torque[i] = Vec3{};
-    return check_moved && list.moved_too_far(static_cast<std::size_t>(i), x, image);
+  const Vec3* built = list.positions_at_build().data();
+  const double limit2 = list.move_limit2();
+  std::atomic<bool> moved{false};
+  parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+    const auto [begin, end] = member.slab(n);
+    if (wrap_zero_and_check_range(p.x.data(), p.f.data(), p.torque.data(), built, domain.lo, domain.hi, image,
+                                  check_moved, limit2, begin, end))
+      moved.store(true, std::memory_order_relaxed);
   });
+  return moved.load(std::memory_order_relaxed);
 }
 
 /// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/domain.h"
@@ -62,6 +63,51 @@ TEST(Domain, LoopFormGivesTheBitsOfTheDomainAndTheNearestImage) {
       }
     }
   }
+}
+
+TEST(Domain, WrapBringsCoordinatesIntoTheBoxAndSurvivesBlownUpValues) {
+  Domain d = box({true, true, true});
+  Vec3 p{1.7, -0.1, 1.0 + 0.025};  // x above hi by 0.2, y below lo by 0.1, z 1.5 lengths above lo
+  d.wrap(p);
+  EXPECT_EQ(p.x, 1.7 - 2.0);
+  EXPECT_EQ(p.y, -0.1 + 0.3);
+  EXPECT_GE(p.z, 1.0);
+  EXPECT_LT(p.z, 1.01);
+  EXPECT_NEAR(p.z, 1.005, 1e-12);
+  // A blown-up coordinate ends in the box (no endless loop); a non-finite one is left for the
+  // particle check to report.
+  Vec3 far{1e300, -1e20, std::numeric_limits<double>::quiet_NaN()};
+  d.wrap(far);
+  EXPECT_GE(far.x, -0.5);
+  EXPECT_LT(far.x, 1.5);
+  EXPECT_GE(far.y, 0.0);
+  EXPECT_LT(far.y, 0.3);
+  EXPECT_TRUE(std::isnan(far.z));
+  Vec3 infinite{std::numeric_limits<double>::infinity(), 0.1, 1.005};
+  d.wrap(infinite);
+  EXPECT_TRUE(std::isinf(infinite.x));
+}
+
+TEST(Domain, OneWrapWithoutBranchesGivesTheBitsOfTheLoopOrSaysItCannot) {
+  std::mt19937_64 random(7);
+  const double lo = 1.0, hi = 1.01;  // a box length that is not a binary fraction
+  std::uniform_real_distribution<double> around(lo - 3.0 * (hi - lo), hi + 3.0 * (hi - lo));
+  int outside_count = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const double c = k % 2 ? around(random) : (k % 4 ? hi : lo) + (k % 8 < 4 ? 1 : -1) * 1e-17 * k;
+    bool outside = false;
+    const double once = Domain::wrap_axis_once(c, lo, hi, outside);
+    double looped = c;
+    Domain::wrap_axis(looped, lo, hi);
+    if (outside) {
+      ++outside_count;
+      EXPECT_EQ(once, c);
+      EXPECT_TRUE(c >= hi + (hi - lo) * 0.999 || c < lo - (hi - lo) * 0.999) << c;
+    } else {
+      ASSERT_EQ(once, looped) << c;
+    }
+  }
+  EXPECT_GT(outside_count, 10000);  // the samples more than a box length out
 }
 
 }  // namespace
