@@ -229,6 +229,7 @@ TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* secon
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
 /// number of threads.
+template <bool FromZero>
 void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
@@ -369,8 +370,15 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
         row_force += result.force;
         row_torque += radius * result.lever;
       }
-      P.f[k] += row_force;
-      P.torque[k] += row_torque;
+      // From zero: +0 + s is s for any sum s that starts from +0 (it is never -0), so setting
+      // gives the bits of adding to zeroed arrays.
+      if constexpr (FromZero) {
+        P.f[k] = row_force;
+        P.torque[k] = row_torque;
+      } else {
+        P.f[k] += row_force;
+        P.torque[k] += row_torque;
+      }
       Vec3 force, torque;
       for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
         const PairResult& result = list.pair_result[list.incidence[e]];
@@ -388,7 +396,7 @@ void dispatch_rolling(Simulation& sim, const PairGranular& pair) {
   switch (pair.settings().rolling) {
     case RollingModel::None:
       if constexpr (Normal == NormalModel::Hertz)
-        compute_hertz_pairs(sim, pair);
+        compute_hertz_pairs<false>(sim, pair);
       else
         compute_pairs<Normal, RollingModel::None>(sim, pair);
       break;
@@ -476,6 +484,16 @@ void PairGranular::compute(Simulation& sim) const {
     dispatch_rolling<NormalModel::Hertz>(sim, *this);
   else
     dispatch_rolling<NormalModel::Hooke>(sim, *this);
+}
+
+void PairGranular::compute_from_zero(Simulation& sim) const {
+  if (settings_.normal == NormalModel::Hertz && settings_.rolling == RollingModel::None) {
+    compute_hertz_pairs<true>(sim, *this);
+    return;
+  }
+  std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+  std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  compute(sim);
 }
 
 double PairGranular::elastic_energy(const Simulation& sim) const {

@@ -40,6 +40,9 @@ class PairGranular {
 
   /// Adds all particle-particle contact forces and torques to sim.particles.f / torque.
   void compute(Simulation& sim) const;
+  /// Sets sim.particles.f / torque to the contact forces and torques: the bits of compute() on
+  /// zeroed arrays, without a zeroing pass (the Hertz loop writes each particle's sums).
+  void compute_from_zero(Simulation& sim) const;
   /// The same forces through the scalar reference loop only (no SIMD lanes): the tests check
   /// that compute() gives its bits.
   void compute_reference(Simulation& sim) const;

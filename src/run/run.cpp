@@ -78,26 +78,29 @@ bool uses_rolling(const Simulation& sim) {
   return sim.pair && sim.pair->settings().rolling != RollingModel::None;
 }
 
-/// Evaluates pair and fix forces at the current state (forces and torques must be zero).
+/// Evaluates pair and fix forces at the current state, from zero: the pair style sets them (or,
+/// without one, they must have been zeroed), then the fixes add theirs.
 void compute_forces(Simulation& sim) {
-  if (sim.pair) sim.pair->compute(sim);
+  if (sim.pair) sim.pair->compute_from_zero(sim);
   for (auto& fix : sim.fixes) fix->post_force(sim);
 }
 
-/// Zeroes forces and evaluates them at the current state.
+/// Evaluates the forces at the current state, from zero.
 void compute_forces_afresh(Simulation& sim) {
-  std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
-  std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  if (!sim.pair) {
+    std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+    std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  }
   compute_forces(sim);
 }
 
 /// wrap_zero_and_check on the particles [begin, end): positions wrapped into the periodic
-/// directions (the bits of Domain::wrap), forces and torques zeroed, and whether one moved more
-/// than sqrt(limit2) from its position at the last build (minimum image) when `check_moved`.
-/// The values are the box's, by value: nothing stored here can change them.
+/// directions (the bits of Domain::wrap), forces and torques zeroed when `zero_forces`, and whether one moved
+/// more than sqrt(limit2) from its position at the last build (minimum image) when `check_moved`. The values
+/// are the box's, by value: nothing stored here can change them.
 bool wrap_zero_and_check_range(Vec3* __restrict x, Vec3* __restrict force, Vec3* __restrict torque,
                                const Vec3* __restrict built, const Vec3 lo, const Vec3 hi,
-                               const MinimumImage image, bool check_moved, double limit2,
+                               const MinimumImage image, bool zero_forces, bool check_moved, double limit2,
                                std::ptrdiff_t begin, std::ptrdiff_t end) {
   bool outside = false;
   if (image.periodic[0] || image.periodic[1] || image.periodic[2])
@@ -110,8 +113,10 @@ bool wrap_zero_and_check_range(Vec3* __restrict x, Vec3* __restrict force, Vec3*
     for (std::ptrdiff_t i = begin; i < end; ++i)
       for (int d = 0; d < 3; ++d)
         if (image.periodic[d]) Domain::wrap_axis(x[i][d], lo[d], hi[d]);
-  std::fill(force + begin, force + end, Vec3{});
-  std::fill(torque + begin, torque + end, Vec3{});
+  if (zero_forces) {
+    std::fill(force + begin, force + end, Vec3{});
+    std::fill(torque + begin, torque + end, Vec3{});
+  }
   if (!check_moved) return false;
   bool moved = false;
   // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
@@ -120,9 +125,9 @@ bool wrap_zero_and_check_range(Vec3* __restrict x, Vec3* __restrict force, Vec3*
 }
 
 /// The per-particle work between the drift and the force evaluation of a step, in one pass:
-/// positions wrapped across periodic faces, forces and torques zeroed (the drift used the old
-/// ones), and, when `check_moved`, whether a particle moved more than skin/2 since the last
-/// neighbour build. Returns that (always false without `check_moved`).
+/// positions wrapped across periodic faces, forces and torques zeroed when no pair style will
+/// set them (the drift used the old ones), and, when `check_moved`, whether a particle moved more than skin/2
+/// since the last neighbour build. Returns that (always false without `check_moved`).
 bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
   ParticleStore& p = sim.particles;
   const Domain& domain = sim.domain;
@@ -143,7 +148,7 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
   parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
     const auto [begin, end] = member.slab(n);
     if (wrap_zero_and_check_range(p.x.data(), p.f.data(), p.torque.data(), built, domain.lo, domain.hi, image,
-                                  check_moved, limit2, begin, end))
+                                  !sim.pair, check_moved, limit2, begin, end))
       moved.store(true, std::memory_order_relaxed);
   });
   return moved.load(std::memory_order_relaxed);

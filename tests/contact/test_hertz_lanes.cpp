@@ -1,7 +1,8 @@
 // The SIMD Hertz pair loop gives the bits of the scalar reference loop: forces, torques and
 // the updated tangential histories of a collapsing pile (sliding and sticking contacts, frozen
 // partners, contacts that open), on one and on two threads, with one material for all type
-// pairs (constants loaded once) and with constants per type pair.
+// pairs (constants loaded once) and with constants per type pair, adding to zeroed forces
+// (compute) and setting them (compute_from_zero, the run loop's form).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -53,28 +54,34 @@ std::size_t compare_with_reference(const std::string& materials, bool uniform) {
     sim.particles.x = *positions;
     const std::vector<Vec3> shear = sim.neighbors.shear;
     const std::vector<std::uint8_t> touching = sim.neighbors.touching;
-    auto evaluate = [&](bool lanes, int threads) {
+    // lanes: 0 the scalar reference, 1 compute() (adds to zeroed arrays), 2 compute_from_zero()
+    // (sets them: they hold garbage before).
+    auto evaluate = [&](int lanes, int threads) {
       sim.neighbors.shear = shear;
       sim.neighbors.touching = touching;
-      std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
-      std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+      const Vec3 start = lanes == 2 ? Vec3{1e9, -3.0, 0.5} : Vec3{};
+      std::fill(sim.particles.f.begin(), sim.particles.f.end(), start);
+      std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), start);
       const int before = omp_get_max_threads();
       omp_set_num_threads(threads);
-      if (lanes)
+      if (lanes == 2)
+        sim.pair->compute_from_zero(sim);
+      else if (lanes == 1)
         sim.pair->compute(sim);
       else
         sim.pair->compute_reference(sim);
       omp_set_num_threads(before);
       return std::vector<std::vector<Vec3>>{sim.particles.f, sim.particles.torque, sim.neighbors.shear};
     };
-    const auto reference = evaluate(false, 1);
-    for (int threads : {1, 2}) {
-      const auto result = evaluate(true, threads);
-      EXPECT_TRUE(same_bits(result[0], reference[0])) << "forces differ, " << threads << " thread(s)";
-      EXPECT_TRUE(same_bits(result[1], reference[1])) << "torques differ, " << threads << " thread(s)";
-      EXPECT_TRUE(same_bits(result[2], reference[2]))
-          << "shear histories differ, " << threads << " thread(s)";
-    }
+    const auto reference = evaluate(0, 1);
+    for (int lanes : {1, 2})
+      for (int threads : {1, 2}) {
+        const auto result = evaluate(lanes, threads);
+        const std::string how = (lanes == 2 ? "from zero, " : "") + std::to_string(threads) + " thread(s)";
+        EXPECT_TRUE(same_bits(result[0], reference[0])) << "forces differ, " << how;
+        EXPECT_TRUE(same_bits(result[1], reference[1])) << "torques differ, " << how;
+        EXPECT_TRUE(same_bits(result[2], reference[2])) << "shear histories differ, " << how;
+      }
     if (positions == &moved) {
       for (std::size_t p = 0; p < touching.size(); ++p)
         if (touching[p] && !sim.neighbors.touching[p]) ++opened;
