@@ -49,11 +49,15 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   std::array<long long, 3> bins{};
   for (int d = 0; d < 3; ++d)
     bins[d] = std::max(1LL, static_cast<long long>(std::min(1.0e5, std::floor(domain.length(d) / bin))));
-  // The shortest direction varies slowest: each thread's share of the particles (a contiguous
-  // range) is then a slab that spans the long directions, so a flow that sits in one part of
-  // a long box is still shared evenly between threads.
+  // The longest direction varies slowest: each thread's share of the particles (a contiguous
+  // range, split by particle or pair counts, so evenly loaded whatever the order) is then a
+  // slab across the longest direction, and the faces where two threads' particles meet are the
+  // box's smallest cross-section. The shortest direction slowest cut the benchmark collapse
+  // (0.12 x 0.04 x 0.01 m) along its largest plane: the pair loop on two threads then took 29 %
+  // more CPU time in cache lines passed between the threads, for 2 % less time on one thread.
   std::array<int, 3> dims{0, 1, 2};
-  std::sort(dims.begin(), dims.end(), [&](int a, int b) { return domain.length(a) < domain.length(b); });
+  std::stable_sort(dims.begin(), dims.end(),
+                   [&](int a, int b) { return domain.length(a) > domain.length(b); });
   const int slow = dims[0], middle = dims[1], fast = dims[2];
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {

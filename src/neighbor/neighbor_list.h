@@ -26,7 +26,7 @@ struct NeighborSettings {
 };
 
 /// The order that puts particles in the same spatial bin next to each other in memory (bins
-/// of width `bin`, the shortest box direction varying slowest), for cache-friendly pair loops
+/// of width `bin`, the longest box direction varying slowest), for cache-friendly pair loops
 /// and evenly loaded thread slabs.
 std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const Domain& domain, double bin);
 

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
+#include <vector>
 
 #include "core/simulation.h"
 #include "support/files.h"
@@ -109,10 +112,15 @@ const std::string kCloud =
     "create_particles 1 random 150 9 cloud diameter gaussian 0.001 0.0001 density 2650\n" +
     kCloudDefinitions;
 
+/// The particles' positions and velocities in the order of their ids (a run split in two may
+/// sort them in memory at other steps), then the fluid's velocity and pressure.
 std::string final_state(ScriptRunner& runner) {
   const ParticleStore& p = runner.interpreter().simulation().particles;
+  std::vector<std::size_t> by_id(p.size());
+  std::iota(by_id.begin(), by_id.end(), std::size_t{0});
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
   std::string bytes;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (const std::size_t i : by_id) {
     bytes.append(reinterpret_cast<const char*>(&p.x[i]), sizeof(Vec3));
     bytes.append(reinterpret_cast<const char*>(&p.v[i]), sizeof(Vec3));
   }
