@@ -17,7 +17,7 @@ struct MinimumImage {
   Vec3 length;
 
   /// One component brought into [-l/2, l/2]: delta - l above l/2, delta + l below -l/2 (two
-  /// selects, no branch).
+  /// selections, which a loop can make without branches).
   static double fold(double delta, double l) {
     const double half = 0.5 * l;
     double folded = delta;
@@ -64,7 +64,7 @@ struct Domain {
     if (periodic[1]) wrap_axis(p.y, lo.y, hi.y);
     if (periodic[2]) wrap_axis(p.z, lo.z, hi.z);
   }
-  /// wrap_axis for a coordinate at most about one box length out, without a branch (for loops
+  /// wrap_axis for a coordinate at most about one box length out, by selections (for loops
   /// over particles): c - l at or above hi, c + l below lo. Where that does not land in [lo,
   /// hi), c is returned as it was (for wrap_axis) and `outside` is set; where it does, the
   /// result is wrap_axis's to the bit.
