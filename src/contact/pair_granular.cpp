@@ -297,7 +297,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     };
     auto evaluate_blocks = [&](auto uniform) {
       std::array<std::uint32_t, width> block_pairs{};
-      std::size_t owner = 0;  // the thread whose list holds contact number g
+      std::size_t owner = 0;  // the thread whose list holds the block's first contact
       for (std::size_t block = mine_begin; block < mine_end; block += width) {
         const std::size_t used = std::min(width, mine_end - block);
         while (block >= contact_start[owner + 1]) ++owner;
@@ -353,8 +353,9 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     if (pair.uniform_hertz_coefficients()) {
       for (std::size_t l = 0; l < width; ++l) set_coefficients(l, pair.coefficients(1, 1));
       evaluate_blocks(std::true_type{});
-    } else
+    } else {
       evaluate_blocks(std::false_type{});
+    }
 
     member.barrier();
     // 3. Each particle of the range: the pairs where it is first, from this thread's list of
