@@ -133,13 +133,8 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
   const Domain& domain = sim.domain;
   const NeighborList& list = sim.neighbors;
   // A changed particle count means a rebuild anyway (and no per-particle comparison).
-  if (check_moved && !list.built_for(p.size())) {
-    check_moved = false;
-    for (std::size_t i = 0; i < p.size(); ++i) domain.wrap(p.x[i]);
-    std::fill(p.f.begin(), p.f.end(), Vec3{});
-    std::fill(p.torque.begin(), p.torque.end(), Vec3{});
-    return true;
-  }
+  const bool count_changed = check_moved && !list.built_for(p.size());
+  if (count_changed) check_moved = false;
   const auto n = static_cast<std::ptrdiff_t>(p.size());
   const MinimumImage image = domain.image();
   const Vec3* built = list.positions_at_build().data();
@@ -151,7 +146,7 @@ bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
                                   !sim.pair, check_moved, limit2, begin, end))
       moved.store(true, std::memory_order_relaxed);
   });
-  return moved.load(std::memory_order_relaxed);
+  return count_changed || moved.load(std::memory_order_relaxed);
 }
 
 /// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);
