@@ -228,8 +228,10 @@ TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* secon
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
 /// number of threads.
+/// With FromZero the particles' sums are set rather than added, and `body` (when given) is
+/// added to each of its group's particles that are not frozen, as fix gravity adds it.
 template <bool FromZero>
-void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
+void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAcceleration* body = nullptr) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
   const MinimumImage image = sim.domain.image();
@@ -361,6 +363,9 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
     // contacts (in row order), then those where it is second (pairs not in contact hold zero;
     // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
     std::size_t contact = 0;
+    const bool add_body = FromZero && body != nullptr;
+    const Vec3 acceleration = add_body ? body->acceleration : Vec3{};
+    const unsigned body_bit = add_body ? body->group_bit : 0U;
     for (std::ptrdiff_t k = begin; k < end; ++k) {
       const double radius = P.radius[k];
       Vec3 row_force, row_torque;
@@ -387,6 +392,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair) {
       }
       P.f[k] += force;
       P.torque[k] += torque;
+      if ((P.mask[k] & body_bit) && !P.frozen[k]) P.f[k] += P.mass[k] * acceleration;
     }
   });
 }
@@ -486,14 +492,15 @@ void PairGranular::compute(Simulation& sim) const {
     dispatch_rolling<NormalModel::Hooke>(sim, *this);
 }
 
-void PairGranular::compute_from_zero(Simulation& sim) const {
+bool PairGranular::compute_from_zero(Simulation& sim, const BodyAcceleration* body) const {
   if (settings_.normal == NormalModel::Hertz && settings_.rolling == RollingModel::None) {
-    compute_hertz_pairs<true>(sim, *this);
-    return;
+    compute_hertz_pairs<true>(sim, *this, body);
+    return body != nullptr;
   }
   std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
   std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
   compute(sim);
+  return false;
 }
 
 double PairGranular::elastic_energy(const Simulation& sim) const {

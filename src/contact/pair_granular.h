@@ -10,11 +10,18 @@
 #include "contact/contact_law.h"
 #include "contact/materials.h"
 #include "core/registry.h"
+#include "core/vec3.h"
 #include "script/arguments.h"
 
 namespace talus {
 
 struct Simulation;
+
+/// A uniform acceleration of a group's particles that are not frozen (fix gravity): F += m a.
+struct BodyAcceleration {
+  Vec3 acceleration;
+  unsigned group_bit = 0;
+};
 
 /// `pair_style gran model hertz tangential history [rolling_friction cdt|epsd]` (LIGGGHTS) or
 /// `pair_style hertz/history|hooke/history [rolling cdt|epsd] [velocity V]` (native).
@@ -42,7 +49,10 @@ class PairGranular {
   void compute(Simulation& sim) const;
   /// Sets sim.particles.f / torque to the contact forces and torques: the bits of compute() on
   /// zeroed arrays, without a zeroing pass (the Hertz loop writes each particle's sums).
-  void compute_from_zero(Simulation& sim) const;
+  /// With `body`, the Hertz loop without rolling resistance then adds m a in the same pass, the
+  /// bits of the fix that adds it next; returns whether it did (the other loops leave it to the
+  /// fix).
+  bool compute_from_zero(Simulation& sim, const BodyAcceleration* body = nullptr) const;
   /// The same forces through the scalar reference loop only (no SIMD lanes): the tests check
   /// that compute() gives its bits.
   void compute_reference(Simulation& sim) const;

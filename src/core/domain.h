@@ -2,8 +2,12 @@
 /// (`create_box`). Distances across periodic directions use the minimum image.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstddef>
+#include <type_traits>
 
 #include "core/vec3.h"
 
@@ -90,6 +94,80 @@ struct Domain {
     }
     while (c >= hi) c -= l;
     while (c < lo) c += l;
+  }
+};
+
+/// What follows the drift of a step on every particle, before the forces: positions wrapped
+/// into the periodic directions (the bits of Domain::wrap) and, when `check`, whether one moved
+/// more than sqrt(limit2) from its position at the last neighbour build (minimum image), the
+/// run loop's test for a rebuild. The last integrator of a step does it on each piece of its
+/// particles right after drifting them, while they are in cache (Fix::initial_integrate_then);
+/// without one the run loop does it in a pass of its own.
+struct DriftFollowUp {
+  Vec3 lo, hi;
+  MinimumImage image;
+  const Vec3* built = nullptr;  ///< positions at the last build (read only when `check`)
+  double limit2 = 0.0;
+  bool check = false;
+  std::atomic<bool> moved{false};  ///< set when a particle moved past the limit (or is NaN)
+
+  /// On the particles [begin, end) of x (any thread, any split).
+  void apply(Vec3* x, std::ptrdiff_t begin, std::ptrdiff_t end) {
+    const int pattern =
+        (image.periodic[0] ? 1 : 0) | (image.periodic[1] ? 2 : 0) | (image.periodic[2] ? 4 : 0);
+    using Yes = std::true_type;
+    using No = std::false_type;
+    switch (pattern) {
+      case 0: return apply_in<No, No, No>(x, begin, end);
+      case 1: return apply_in<Yes, No, No>(x, begin, end);
+      case 2: return apply_in<No, Yes, No>(x, begin, end);
+      case 3: return apply_in<Yes, Yes, No>(x, begin, end);
+      case 4: return apply_in<No, No, Yes>(x, begin, end);
+      case 5: return apply_in<Yes, No, Yes>(x, begin, end);
+      case 6: return apply_in<No, Yes, Yes>(x, begin, end);
+      default: return apply_in<Yes, Yes, Yes>(x, begin, end);
+    }
+  }
+
+ private:
+  /// apply() with the periodic directions known at compile time (one loop per pattern).
+  template <class PX, class PY, class PZ>
+  void apply_in(Vec3* __restrict x, std::ptrdiff_t begin, std::ptrdiff_t end) {
+    // The box by value: nothing stored through x can change it.
+    const Vec3 box_lo = lo, box_hi = hi, length = image.length;
+    bool outside = false;
+    if constexpr (PX::value || PY::value || PZ::value) {
+      for (std::ptrdiff_t i = begin; i < end; ++i) {
+        if constexpr (PX::value) x[i].x = Domain::wrap_axis_once(x[i].x, box_lo.x, box_hi.x, outside);
+        if constexpr (PY::value) x[i].y = Domain::wrap_axis_once(x[i].y, box_lo.y, box_hi.y, outside);
+        if constexpr (PZ::value) x[i].z = Domain::wrap_axis_once(x[i].z, box_lo.z, box_hi.z, outside);
+      }
+      if (outside)  // a particle more than a box length out: the loops of Domain::wrap_axis
+        for (std::ptrdiff_t i = begin; i < end; ++i) {
+          if constexpr (PX::value) Domain::wrap_axis(x[i].x, box_lo.x, box_hi.x);
+          if constexpr (PY::value) Domain::wrap_axis(x[i].y, box_lo.y, box_hi.y);
+          if constexpr (PZ::value) Domain::wrap_axis(x[i].z, box_lo.z, box_hi.z);
+        }
+    }
+    if (!check) return;
+    const Vec3* __restrict at_build = built;
+    const double limit = limit2;
+    // The folded magnitude min(|d|, |(|d|) - l|) has the bits of |MinimumImage::fold(d, l)| for
+    // every d, and a loop of it vectorises (no selections).
+    auto folded = [](double delta, double l) {
+      const double a = std::fabs(delta);
+      return std::min(a, std::fabs(a - l));
+    };
+    unsigned far = 0;
+    for (std::ptrdiff_t i = begin; i < end; ++i) {
+      double dx = x[i].x - at_build[i].x, dy = x[i].y - at_build[i].y, dz = x[i].z - at_build[i].z;
+      if constexpr (PX::value) dx = folded(dx, length.x);
+      if constexpr (PY::value) dy = folded(dy, length.y);
+      if constexpr (PZ::value) dz = folded(dz, length.z);
+      // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
+      far |= static_cast<unsigned>(!(dx * dx + dy * dy + dz * dz <= limit));
+    }
+    if (far != 0) moved.store(true, std::memory_order_relaxed);
   }
 };
 

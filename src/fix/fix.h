@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "core/domain.h"
 #include "core/registry.h"
 #include "core/vec3.h"
 #include "script/arguments.h"
@@ -30,8 +31,13 @@ class Fix {
 
   /// Before the first step of every run (particles, materials and pair style are known).
   virtual void setup(Simulation&) {}
-  /// First half of velocity Verlet: half kick and drift.
+  /// First half of velocity Verlet: half kick and drift. A fix with this hook must say it
+  /// integrates() (the run loop asks the last such fix for initial_integrate_then).
   virtual void initial_integrate(Simulation&) {}
+  /// initial_integrate, then `follow_up` on every particle (not only the group's), piece by
+  /// piece right after the drift; returns false, having done nothing, when the fix does not
+  /// offer it (the run loop then calls initial_integrate and does the follow-up itself).
+  virtual bool initial_integrate_then(Simulation&, DriftFollowUp&) { return false; }
   /// After the pair forces: body forces, walls, constraints.
   virtual void post_force(Simulation&) {}
   /// Second half kick.
@@ -44,7 +50,9 @@ class Fix {
   virtual void on_remove(Simulation&) {}
   /// Value for `f_ID` in expressions and thermo (nullopt: the fix has none).
   [[nodiscard]] virtual std::optional<double> scalar(const Simulation&) const { return std::nullopt; }
-  /// The acceleration this fix applies to its group, for styles that are a gravity field.
+  /// The acceleration this fix applies to its group, for styles that are a gravity field: their
+  /// post_force adds exactly m a to each of the group's particles that are not frozen, which
+  /// the pair loop may do in the fix's place (compute_forces).
   [[nodiscard]] virtual std::optional<Vec3> gravity() const { return std::nullopt; }
   /// Entry `index` (1-based) of the fix's vector for `f_ID[i]` (nullopt: no such entry).
   [[nodiscard]] virtual std::optional<double> vector_value(const Simulation&, std::size_t) const {
@@ -56,6 +64,9 @@ class Fix {
   virtual void restore_state(Simulation&, const std::string& /*bytes*/) {}
   /// A line for the log after each run (empty: none); statistics restart after it.
   virtual std::string run_report(const Simulation&) { return {}; }
+  /// False for a fix whose post_force never touches forces or torques (the default, true, is
+  /// the safe answer): a run then knows which fix is the first to add to the pair forces.
+  [[nodiscard]] virtual bool modifies_forces() const { return true; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
 

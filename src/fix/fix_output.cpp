@@ -94,6 +94,7 @@ class FixAveTime : public Fix {
     }
   }
   const char* style() const override { return "ave/time"; }
+  bool modifies_forces() const override { return false; }
 
   void end_of_step(Simulation& sim) override {
     if (sim.step < next_output_ - (repeat_ - 1) * every_) return;
@@ -217,6 +218,7 @@ class FixPrint : public Fix {
     }
   }
   const char* style() const override { return "print"; }
+  bool modifies_forces() const override { return false; }
 
   void end_of_step(Simulation& sim) override {
     if (sim.step % every_ != 0 || sim.step == last_step_) return;
@@ -270,6 +272,7 @@ class FixHalt : public Fix {
     }
   }
   const char* style() const override { return "halt"; }
+  bool modifies_forces() const override { return false; }
 
   void end_of_step(Simulation& sim) override {
     // Checked on the steps of a run, not on its first state (as LAMMPS does).

@@ -49,20 +49,13 @@ class FixNveSphere : public Fix {
       throw ScriptError("nve/sphere takes no options here (update dipole and disc are not supported)");
   }
   const char* style() const override { return "nve/sphere"; }
+  bool modifies_forces() const override { return false; }
   bool integrates() const override { return true; }
 
-  void initial_integrate(Simulation& sim) override {
-    ParticleStore& p = sim.particles;
-    const double half = 0.5 * sim.dt;
-    const double dt = sim.dt;
-    const unsigned bit = group_bit();
-    const auto n = static_cast<std::ptrdiff_t>(p.size());
-    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
-      const auto [begin, end] = member.slab(n);
-      verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
-                        p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
-                        dt, begin, end);
-    });
+  void initial_integrate(Simulation& sim) override { drift(sim, nullptr); }
+  bool initial_integrate_then(Simulation& sim, DriftFollowUp& follow_up) override {
+    drift(sim, &follow_up);
+    return true;
   }
 
   void final_integrate(Simulation& sim) override {
@@ -75,6 +68,28 @@ class FixNveSphere : public Fix {
       verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
                          p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
                          sim.dt, begin, end);
+    });
+  }
+
+ private:
+  /// The first half step, each piece of a thread's slab followed by `follow_up` (when given)
+  /// while its positions are in cache.
+  void drift(Simulation& sim, DriftFollowUp* follow_up) const {
+    constexpr std::ptrdiff_t kPiece = 256;
+    ParticleStore& p = sim.particles;
+    const double half = 0.5 * sim.dt;
+    const double dt = sim.dt;
+    const unsigned bit = group_bit();
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = member.slab(n);
+      for (std::ptrdiff_t piece = begin; piece < end; piece += kPiece) {
+        const std::ptrdiff_t piece_end = std::min(end, piece + kPiece);
+        verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                          p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
+                          dt, piece, piece_end);
+        if (follow_up) follow_up->apply(p.x.data(), piece, piece_end);
+      }
     });
   }
 };
@@ -253,6 +268,7 @@ class FixPropertyGlobal : public Fix {
     }
   }
   const char* style() const override { return "property/global"; }
+  bool modifies_forces() const override { return false; }
 
  private:
   std::string name_;

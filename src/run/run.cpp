@@ -78,75 +78,63 @@ bool uses_rolling(const Simulation& sim) {
   return sim.pair && sim.pair->settings().rolling != RollingModel::None;
 }
 
-/// Evaluates pair and fix forces at the current state, from zero: the pair style sets them (or,
-/// without one, they must have been zeroed), then the fixes add theirs.
+/// Evaluates pair and fix forces at the current state, from zero: the pair style sets them
+/// (without one they are zeroed), then the fixes add theirs.
+/// When the first fix to touch the forces is a gravity field, the Hertz pair loop adds its
+/// m g in its last pass over the particles (the bits the fix gives, one pass fewer per step).
 void compute_forces(Simulation& sim) {
-  if (sim.pair) sim.pair->compute_from_zero(sim);
-  for (auto& fix : sim.fixes) fix->post_force(sim);
-}
-
-/// Evaluates the forces at the current state, from zero.
-void compute_forces_afresh(Simulation& sim) {
+  const Fix* fused = nullptr;
   if (!sim.pair) {
     std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
     std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  } else {
+    const auto first = std::find_if(sim.fixes.begin(), sim.fixes.end(),
+                                    [](const std::unique_ptr<Fix>& fix) { return fix->modifies_forces(); });
+    std::optional<BodyAcceleration> body;
+    if (first != sim.fixes.end())
+      if (const std::optional<Vec3> g = (*first)->gravity())
+        body = BodyAcceleration{*g, (*first)->group_bit()};
+    if (sim.pair->compute_from_zero(sim, body ? &*body : nullptr)) fused = first->get();
   }
-  compute_forces(sim);
+  for (auto& fix : sim.fixes)
+    if (fix.get() != fused) fix->post_force(sim);
 }
 
-/// wrap_zero_and_check on the particles [begin, end): positions wrapped into the periodic
-/// directions (the bits of Domain::wrap), forces and torques zeroed when `zero_forces`, and whether one moved
-/// more than sqrt(limit2) from its position at the last build (minimum image) when `check_moved`. The values
-/// are the box's, by value: nothing stored here can change them.
-bool wrap_zero_and_check_range(Vec3* __restrict x, Vec3* __restrict force, Vec3* __restrict torque,
-                               const Vec3* __restrict built, const Vec3 lo, const Vec3 hi,
-                               const MinimumImage image, bool zero_forces, bool check_moved, double limit2,
-                               std::ptrdiff_t begin, std::ptrdiff_t end) {
-  bool outside = false;
-  if (image.periodic[0] || image.periodic[1] || image.periodic[2])
-    for (std::ptrdiff_t i = begin; i < end; ++i) {
-      if (image.periodic[0]) x[i].x = Domain::wrap_axis_once(x[i].x, lo.x, hi.x, outside);
-      if (image.periodic[1]) x[i].y = Domain::wrap_axis_once(x[i].y, lo.y, hi.y, outside);
-      if (image.periodic[2]) x[i].z = Domain::wrap_axis_once(x[i].z, lo.z, hi.z, outside);
-    }
-  if (outside)  // a particle more than a box length out: the loops of Domain::wrap_axis
-    for (std::ptrdiff_t i = begin; i < end; ++i)
-      for (int d = 0; d < 3; ++d)
-        if (image.periodic[d]) Domain::wrap_axis(x[i][d], lo[d], hi[d]);
-  if (zero_forces) {
-    std::fill(force + begin, force + end, Vec3{});
-    std::fill(torque + begin, torque + end, Vec3{});
-  }
-  if (!check_moved) return false;
-  bool moved = false;
-  // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
-  for (std::ptrdiff_t i = begin; i < end; ++i) moved |= !(norm2(image(x[i] - built[i])) <= limit2);
-  return moved;
-}
-
-/// The per-particle work between the drift and the force evaluation of a step, in one pass:
-/// positions wrapped across periodic faces, forces and torques zeroed when no pair style will
-/// set them (the drift used the old ones), and, when `check_moved`, whether a particle moved more than skin/2
-/// since the last neighbour build. Returns that (always false without `check_moved`).
-bool wrap_zero_and_check(Simulation& sim, bool check_moved) {
+/// The first half of a step's integration: every fix's initial_integrate, then the follow-up
+/// of the drift (DriftFollowUp: periodic wrap and, when `check_moved`, the test for a neighbour
+/// rebuild), done by the last integrator on its pieces of particles or else in a pass here.
+/// Returns whether a particle moved too far (always false without `check_moved`).
+bool integrate_first_half(Simulation& sim, bool check_moved) {
   ParticleStore& p = sim.particles;
   const Domain& domain = sim.domain;
   const NeighborList& list = sim.neighbors;
   // A changed particle count means a rebuild anyway (and no per-particle comparison).
   const bool count_changed = check_moved && !list.built_for(p.size());
-  if (count_changed) check_moved = false;
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-  const MinimumImage image = domain.image();
-  const Vec3* built = list.positions_at_build().data();
-  const double limit2 = list.move_limit2();
-  std::atomic<bool> moved{false};
-  parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
-    const auto [begin, end] = member.slab(n);
-    if (wrap_zero_and_check_range(p.x.data(), p.f.data(), p.torque.data(), built, domain.lo, domain.hi, image,
-                                  !sim.pair, check_moved, limit2, begin, end))
-      moved.store(true, std::memory_order_relaxed);
-  });
-  return count_changed || moved.load(std::memory_order_relaxed);
+  DriftFollowUp follow_up;
+  follow_up.lo = domain.lo;
+  follow_up.hi = domain.hi;
+  follow_up.image = domain.image();
+  follow_up.built = list.positions_at_build().data();
+  follow_up.limit2 = list.move_limit2();
+  follow_up.check = check_moved && !count_changed;
+  Fix* last_integrator = nullptr;
+  for (auto& fix : sim.fixes)
+    if (fix->integrates()) last_integrator = fix.get();
+  bool followed = false;
+  for (auto& fix : sim.fixes) {
+    if (fix.get() == last_integrator && fix->initial_integrate_then(sim, follow_up))
+      followed = true;
+    else
+      fix->initial_integrate(sim);
+  }
+  if (!followed) {
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = member.slab(n);
+      follow_up.apply(p.x.data(), begin, end);
+    });
+  }
+  return count_changed || follow_up.moved.load(std::memory_order_relaxed);
 }
 
 /// Deletes particles outside fixed boundaries (lost ignore) or reports the first one (error);
@@ -284,7 +272,7 @@ void run_steps(Interpreter& in, long long steps) {
       ~RestoreTimestep() { sim.dt = dt; }
     } restore{sim, sim.dt};
     sim.dt = 0.0;
-    compute_forces_afresh(sim);
+    compute_forces(sim);
   }
   RunClock& clock = sim.clock;
   clock.run_start = wall_seconds();
@@ -305,10 +293,9 @@ void run_steps(Interpreter& in, long long steps) {
   const long long first_step = sim.step;
   const long long builds_before = sim.neighbors.builds();
   for (long long k = 1; k <= steps && !sim.halt_requested; ++k) {
-    for (auto& fix : sim.fixes) fix->initial_integrate(sim);
     const long long next = sim.step + 1;
     const bool due = next - last_build >= neighbor.delay && next % neighbor.every == 0;
-    const bool moved = wrap_zero_and_check(sim, due && neighbor.check);
+    const bool moved = integrate_first_half(sim, due && neighbor.check);
     ++sim.step;
     sim.time += sim.dt;
     if (due && (!neighbor.check || moved)) {

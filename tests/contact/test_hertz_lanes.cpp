@@ -2,13 +2,17 @@
 // the updated tangential histories of a collapsing pile (sliding and sticking contacts, frozen
 // partners, contacts that open), on one and on two threads, with one material for all type
 // pairs (constants loaded once) and with constants per type pair, adding to zeroed forces
-// (compute) and setting them (compute_from_zero, the run loop's form).
+// (compute) and setting them (compute_from_zero, the run loop's form); and the loop's fused
+// gravity gives the bits of fix gravity run after it.
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
+#include "contact/pair_granular.h"
+#include "fix/fix.h"
 #include "support/dem_fixture.h"
 
 namespace talus {
@@ -129,6 +133,64 @@ TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
   }
   EXPECT_GT(sliding, 10u);
   EXPECT_LT(sliding, sim.neighbors.touching_count());
+}
+
+TEST(HertzLanes, FusedGravityGivesTheBitsOfTheGravityFixAfterThePairLoop) {
+  testing::ScriptRunner runner;
+  runner.run(
+      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n") +
+      "region left block 0 0.01 INF INF INF INF\ngroup left region left\n"
+      "fix lifted left gravity 3.5 vector 1 2 -0.5\n");
+  Simulation& sim = runner.interpreter().simulation();
+  const std::vector<std::uint8_t> touching = sim.neighbors.touching;
+  const std::vector<Vec3> shear = sim.neighbors.shear;
+  // The gravity of a subgroup (some of it frozen base), along a slanted direction.
+  Fix* lifted = nullptr;
+  for (auto& fix : sim.fixes)
+    if (fix->id() == "lifted") lifted = fix.get();
+  ASSERT_NE(lifted, nullptr);
+  const BodyAcceleration body{*lifted->gravity(), lifted->group_bit()};
+  auto evaluate = [&](bool fused, int threads) {
+    sim.neighbors.touching = touching;
+    sim.neighbors.shear = shear;
+    std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{7.0, 7.0, 7.0});
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    if (fused) {
+      EXPECT_TRUE(sim.pair->compute_from_zero(sim, &body));
+    } else {
+      EXPECT_FALSE(sim.pair->compute_from_zero(sim));
+      lifted->post_force(sim);
+    }
+    omp_set_num_threads(before);
+    return sim.particles.f;
+  };
+  const std::vector<Vec3> pair_only = [&] {
+    sim.neighbors.touching = touching;
+    sim.neighbors.shear = shear;
+    sim.pair->compute_from_zero(sim);
+    return sim.particles.f;
+  }();
+  const std::vector<Vec3> reference = evaluate(false, 1);
+  std::size_t pulled = 0, frozen_in_group = 0;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    const bool in_group = (sim.particles.mask[i] & body.group_bit) != 0;
+    if (in_group && !sim.particles.frozen[i]) {
+      ++pulled;
+      // m a added to the contact force (to rounding: the sum is the fix's).
+      for (int d = 0; d < 3; ++d)
+        EXPECT_NEAR(reference[i][d], pair_only[i][d] + sim.particles.mass[i] * body.acceleration[d],
+                    1e-12 * (std::fabs(pair_only[i][d]) + 1e-9));
+    } else {
+      frozen_in_group += in_group ? 1 : 0;
+      EXPECT_EQ(std::memcmp(&reference[i], &pair_only[i], sizeof(Vec3)), 0) << "particle " << i;
+    }
+  }
+  EXPECT_GT(pulled, 100u);
+  EXPECT_GT(frozen_in_group, 10u);  // the base under the group: skipped
+  EXPECT_LT(pulled, reference.size() / 2);
+  for (int threads : {1, 2})
+    EXPECT_TRUE(same_bits(evaluate(true, threads), reference)) << threads << " thread(s)";
 }
 
 }  // namespace

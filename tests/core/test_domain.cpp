@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "core/domain.h"
 
@@ -108,6 +109,58 @@ TEST(Domain, OneWrapWithoutBranchesGivesTheBitsOfTheLoopOrSaysItCannot) {
     }
   }
   EXPECT_GT(outside_count, 10000);  // the samples more than a box length out
+}
+
+// The drift's follow-up: every periodic pattern wraps each position to the bits of
+// Domain::wrap (far-out ones included), and reports a move beyond the limit measured by the
+// minimum image (a particle that crossed a periodic face has not moved far), and a NaN.
+TEST(Domain, DriftFollowUpWrapsLikeTheDomainAndFindsLongMovesByTheMinimumImage) {
+  std::mt19937_64 random(11);
+  for (int pattern = 0; pattern < 8; ++pattern) {
+    const Domain d = box({(pattern & 1) != 0, (pattern & 2) != 0, (pattern & 4) != 0});
+    const double limit = 0.002;  // well below every box length
+    std::vector<Vec3> built(400), x(400);
+    for (std::size_t i = 0; i < built.size(); ++i) {
+      for (int a = 0; a < 3; ++a) {
+        std::uniform_real_distribution<double> inside(d.lo[a], d.hi[a]);
+        built[i][a] = inside(random);
+      }
+      // Small moves, some of them across a face.
+      std::uniform_real_distribution<double> step(-0.3 * limit, 0.3 * limit);
+      for (int a = 0; a < 3; ++a) x[i][a] = built[i][a] + step(random);
+    }
+    // Far out in every direction (several box lengths), which the periodic directions fold.
+    x[17] = {d.hi.x + 5.5 * d.length(0), d.lo.y - 2.25 * d.length(1), d.hi.z + 3.1 * d.length(2)};
+    auto follow = [&](std::vector<Vec3> positions, bool check, std::ptrdiff_t split) {
+      DriftFollowUp follow_up;
+      follow_up.lo = d.lo;
+      follow_up.hi = d.hi;
+      follow_up.image = d.image();
+      follow_up.built = built.data();
+      follow_up.limit2 = limit * limit;
+      follow_up.check = check;
+      const auto n = static_cast<std::ptrdiff_t>(positions.size());
+      follow_up.apply(positions.data(), 0, split);
+      follow_up.apply(positions.data(), split, n);
+      return std::pair{positions, follow_up.moved.load()};
+    };
+    std::vector<Vec3> expected = x;
+    for (Vec3& p : expected) d.wrap(p);
+    const auto [wrapped, moved] = follow(x, true, 150);
+    ASSERT_EQ(std::memcmp(wrapped.data(), expected.data(), expected.size() * sizeof(Vec3)), 0) << pattern;
+    EXPECT_TRUE(moved) << pattern;  // particle 17
+    // Without it, nothing moved far (across a periodic face by the minimum image).
+    x[17] = built[17];
+    EXPECT_FALSE(follow(x, true, 399).second) << pattern;
+    // One particle just past the limit along y, one NaN; and no check asked.
+    std::vector<Vec3> past = x;
+    past[250].y = built[250].y + 1.001 * limit;
+    EXPECT_TRUE(follow(past, true, 0).second) << pattern;
+    past[250] = built[250];
+    past[3].x = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(follow(past, true, 200).second) << pattern;
+    EXPECT_FALSE(follow(past, false, 200).second) << pattern;
+  }
 }
 
 }  // namespace
