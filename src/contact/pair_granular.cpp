@@ -216,18 +216,76 @@ TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* secon
   }
 }
 
+/// The work of a thread's rows in a step, counted in pairs: a pair costs its overlap test and
+/// its term in the second particle's sum, a contact its gather, its evaluation in a lane and
+/// its stores (kContactCost pairs), and a particle its row sums and its integration, which
+/// follows the same split (NeighborList::particle_share; kParticleCost pairs). Instruction
+/// counts of the benchmark collapse give about 3 and 3 for the two; the particle weight was
+/// lowered to 1 from the threads' sample counts on two threads (busy 1447 and 1526 samples,
+/// against 1292 and 1393 with 0 and 1551 and 1321 with 3).
+constexpr std::size_t kContactCost = 3;
+constexpr std::size_t kParticleCost = 1;
+
+/// The rows of each thread for the Hertz pair loop, list.row_split[0..threads]: contiguous,
+/// with about even work (pairs + kContactCost x contacts + kParticleCost x particles), the
+/// contacts counted in the previous evaluation's lists (each in increasing pair order, the
+/// threads' lists one after the other). After a rebuild renumbered the pairs the count is only
+/// an estimate: the split moves work between the threads, never a result.
+void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) {
+  std::vector<ContactScratch>& scratch = list.contact_scratch;
+  if (scratch.size() < threads) scratch.resize(threads);
+  const std::size_t lists = std::min(list.contact_lists, scratch.size());
+  auto contacts_below = [&](std::uint32_t pair) {
+    std::size_t below = 0;
+    for (std::size_t t = 0; t < lists; ++t) {
+      const std::vector<std::uint32_t>& pairs = scratch[t].pair;
+      const auto end = pairs.begin() + static_cast<std::ptrdiff_t>(std::min(scratch[t].count, pairs.size()));
+      below += static_cast<std::size_t>(std::lower_bound(pairs.begin(), end, pair) - pairs.begin());
+    }
+    return below;
+  };
+  auto cost_below = [&](std::ptrdiff_t row) {
+    const std::uint32_t pair = list.row_offset[static_cast<std::size_t>(row)];
+    return static_cast<std::size_t>(pair) + kContactCost * contacts_below(pair) +
+           kParticleCost * static_cast<std::size_t>(row);
+  };
+  std::vector<std::size_t>& split = list.row_split;
+  split.assign(threads + 1, static_cast<std::size_t>(n));
+  split[0] = 0;
+  const std::size_t total = cost_below(n);
+  for (std::size_t t = 1; t < threads; ++t) {
+    const std::size_t target = total * t / threads;
+    // The first row whose cost before it reaches the target.
+    std::ptrdiff_t lo = static_cast<std::ptrdiff_t>(split[t - 1]), hi = n;
+    while (lo < hi) {
+      const std::ptrdiff_t mid = lo + (hi - lo) / 2;
+      if (cost_below(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    split[t] = static_cast<std::size_t>(lo);
+  }
+  list.contact_lists = threads;
+}
+
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
-/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region in three phases,
-/// each split evenly over the threads:
-///   1. pairs (split by pair count): which touch (a branch-free compaction into a list of
-///      contacts; contacts that just opened have their history and results cleared);
-///   2. contacts (split by contact count over all threads' lists): evaluated in blocks of eight,
-///      each pair keeping its force, lever and updated history;
-///   3. particles (rows split by pair count): the sum over the pairs where the particle is first,
-///      then over those where it is second (incidence list).
+/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region; each thread
+/// owns a contiguous range of rows (pairs by first particle) and
+///   1. sets 1/m as contacts see it for its rows' particles (then a barrier);
+///   2. finds which of its pairs touch (a branch-free compaction into its list of contacts;
+///      contacts that just opened have their history and results cleared) and evaluates its
+///      contacts in blocks of eight, each pair keeping its force, lever and updated history
+///      (then a barrier);
+///   3. sums, per particle of its rows, the pairs where the particle is first, then those where
+///      it is second (incidence list).
+/// A thread's contacts are its own rows' pairs, whose particles and history it touched in the
+/// step before: evaluating another thread's share would pass those cache lines between the
+/// cores. The rows are split so that their work (pairs, contacts of the previous evaluation,
+/// particles) is even (hertz_row_split), and the integrator takes the same split.
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
-/// number of threads.
+/// number of threads and any split.
 /// With FromZero the particles' sums are set rather than added, and `body` (when given) is
 /// added to each of its group's particles that are not frozen, as fix gravity adds it.
 template <bool FromZero>
@@ -238,31 +296,27 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
   const double dt = sim.dt;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
   const int team = team_threads(n, kParallelMinimum);
-  const auto max_threads = static_cast<std::size_t>(team);
-  if (list.contact_scratch.size() < max_threads) list.contact_scratch.resize(max_threads);
-  std::vector<std::size_t>& contact_start = list.contact_start;  // prefix sums of the lists' sizes
-  contact_start.assign(max_threads + 1, 0);
   list.contact_inverse_mass.resize(P.size());  // every entry written in phase 1
+
+  hertz_row_split(list, n, static_cast<std::size_t>(team));
 
   ThreadTeam::instance().run(team, [&](const TeamMember& member) {
     const auto thread = static_cast<std::size_t>(member.thread());
-    const auto threads = static_cast<std::size_t>(member.threads());
-    // Rows split so that each thread gets about the same number of pairs.
-    const auto row_start = [&](std::size_t t) -> std::ptrdiff_t {
-      if (t == 0) return 0;
-      if (t == threads) return n;
-      const std::size_t target = list.pair_count() * t / threads;
-      return std::lower_bound(list.row_offset.begin(), list.row_offset.end() - 1, target) -
-             list.row_offset.begin();
-    };
-    const std::ptrdiff_t begin = row_start(thread), end = row_start(thread + 1);
+    const auto begin = static_cast<std::ptrdiff_t>(list.row_split[thread]),
+               end = static_cast<std::ptrdiff_t>(list.row_split[thread + 1]);
     ContactScratch& scratch = list.contact_scratch[thread];
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
-    scratch.resize(end_pair - first_pair);
 
-    // 1. Which pairs touch, listed; contacts that just opened have their history and results
-    // cleared.
+    // 1. 1/m of the range's particles as the contacts see them (0 for a frozen one).
+    double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
+    for (std::ptrdiff_t k = begin; k < end; ++k)
+      contact_inverse_mass[k] = P.inv_mass[k] * static_cast<double>(1 - P.frozen[k]);
+    member.barrier();  // a contact's partner may be in another thread's rows
+
+    // 2. Which pairs touch, listed; contacts that just opened have their history and results
+    // cleared. Then the list, eight at a time.
     const std::size_t range = end_pair - first_pair;
+    scratch.resize(range);
     const TouchCounts found = find_touching(
         list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(), P.radius.data(), image,
         first_pair, range, list.touching.data() + first_pair, scratch.pair.data(), scratch.opened.data());
@@ -272,19 +326,6 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     }
     const std::size_t count = found.contacts;
     scratch.count = count;
-    // 1/m of the range's particles as the contacts see them (0 for a frozen one).
-    double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
-    for (std::ptrdiff_t k = begin; k < end; ++k)
-      contact_inverse_mass[k] = P.inv_mass[k] * static_cast<double>(1 - P.frozen[k]);
-    member.barrier();
-    if (thread == 0)
-      for (std::size_t t = 0; t < threads; ++t)
-        contact_start[t + 1] = contact_start[t] + list.contact_scratch[t].count;
-    member.barrier();  // publishes contact_start
-
-    // 2. This thread's share of all contacts, eight at a time.
-    const std::size_t total = contact_start[threads];
-    const std::size_t mine_begin = total * thread / threads, mine_end = total * (thread + 1) / threads;
     HertzLanes lanes;
     constexpr std::size_t width = HertzLanes::kWidth;
     // The constants of one type pair in every lane; with uniform constants they are not
@@ -298,23 +339,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     };
     auto evaluate_blocks = [&](auto uniform) {
       std::array<std::uint32_t, width> block_pairs{};
-      std::size_t owner = 0;  // the thread whose list holds the block's first contact
-      for (std::size_t block = mine_begin; block < mine_end; block += width) {
-        const std::size_t used = std::min(width, mine_end - block);
-        while (block >= contact_start[owner + 1]) ++owner;
-        if (used == width && block + width <= contact_start[owner + 1]) {
-          // The whole block in one thread's list (nearly always).
-          const std::uint32_t* pairs =
-              list.contact_scratch[owner].pair.data() + (block - contact_start[owner]);
+      for (std::size_t block = 0; block < count; block += width) {
+        const std::size_t used = std::min(width, count - block);
+        const std::uint32_t* pairs = scratch.pair.data() + block;
+        if (used == width) {
           std::copy(pairs, pairs + width, block_pairs.begin());
         } else {
-          for (std::size_t l = 0; l < width; ++l) {
-            // Padding lanes repeat the block's first contact; their results are not used.
-            const std::size_t g = block + (l < used ? l : 0);
-            std::size_t holder = owner;
-            while (g >= contact_start[holder + 1]) ++holder;
-            block_pairs[l] = list.contact_scratch[holder].pair[g - contact_start[holder]];
-          }
+          // Padding lanes repeat the block's first contact; their results are not used.
+          for (std::size_t l = 0; l < width; ++l) block_pairs[l] = pairs[l < used ? l : 0];
         }
         for (std::size_t l = 0; l < width; ++l) {
           const std::uint32_t p = block_pairs[l];
@@ -358,7 +390,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       evaluate_blocks(std::false_type{});
     }
 
-    member.barrier();
+    member.barrier();  // every pair's result is in
     // 3. Each particle of the range: the pairs where it is first, from this thread's list of
     // contacts (in row order), then those where it is second (pairs not in contact hold zero;
     // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).

@@ -64,7 +64,7 @@ class FixNveSphere : public Fix {
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
-      const auto [begin, end] = member.slab(n);
+      const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
       verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
                          p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
                          sim.dt, begin, end);
@@ -82,7 +82,7 @@ class FixNveSphere : public Fix {
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
-      const auto [begin, end] = member.slab(n);
+      const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
       for (std::ptrdiff_t piece = begin; piece < end; piece += kPiece) {
         const std::ptrdiff_t piece_end = std::min(end, piece + kPiece);
         verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),

@@ -8,7 +8,9 @@
 /// when the list was rebuilt, or on where particles sit in memory.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/domain.h"
@@ -98,8 +100,23 @@ class NeighborList {
   std::vector<std::uint32_t> incidence_offset, incidence;
   /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows.
   std::vector<ContactScratch> contact_scratch;
-  /// Where each thread's touching pairs start in the numbering of all touching pairs.
-  std::vector<std::size_t> contact_start;
+  /// How many of contact_scratch the last Hertz evaluation filled (one per thread).
+  std::size_t contact_lists = 0;
+  /// The Hertz pair loop's rows per thread: thread t has [row_split[t], row_split[t+1]).
+  std::vector<std::size_t> row_split;
+  /// Thread `thread` of `threads`' share of n particles for the per-particle loops next to the
+  /// pair loop (the integrator's): its rows in the pair loop when that split is for n
+  /// particles and this many threads, so that each thread integrates the particles whose forces
+  /// it summed (no cache line changes cores between the loops); equal slabs otherwise. Any
+  /// split gives the same results.
+  [[nodiscard]] std::pair<std::ptrdiff_t, std::ptrdiff_t> particle_share(int thread, int threads,
+                                                                         std::ptrdiff_t n) const {
+    const auto t = static_cast<std::size_t>(thread);
+    if (row_split.size() == static_cast<std::size_t>(threads) + 1 &&
+        row_split.back() == static_cast<std::size_t>(n))
+      return {static_cast<std::ptrdiff_t>(row_split[t]), static_cast<std::ptrdiff_t>(row_split[t + 1])};
+    return {n * thread / threads, n * (thread + 1) / threads};
+  }
   /// Per particle, 1/m as the Hertz pair loop's contacts see it (0 when frozen), set each step.
   std::vector<double> contact_inverse_mass;
 

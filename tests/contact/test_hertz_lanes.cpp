@@ -135,6 +135,44 @@ TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
   EXPECT_LT(sliding, sim.neighbors.touching_count());
 }
 
+// The threads' rows: contiguous, covering every particle, with even work (pairs, 3 x contacts,
+// particles) to a few percent; the integrator's share follows them only when they are for
+// its particle and thread counts.
+TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
+  testing::ScriptRunner runner;
+  runner.run(
+      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
+  Simulation& sim = runner.interpreter().simulation();
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  sim.pair->compute_from_zero(sim);  // the split from the last step's contacts, then this one's
+  sim.pair->compute_from_zero(sim);
+  omp_set_num_threads(before);
+  const NeighborList& list = sim.neighbors;
+  const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
+  ASSERT_EQ(list.row_split.size(), 3u);
+  EXPECT_EQ(list.row_split[0], 0u);
+  EXPECT_EQ(list.row_split[2], static_cast<std::size_t>(n));
+  const std::size_t middle = list.row_split[1];
+  auto work = [&](std::size_t from, std::size_t to) {
+    double pairs = 0.0, contacts = 0.0;
+    for (std::uint32_t p = list.row_offset[from]; p < list.row_offset[to]; ++p) {
+      pairs += 1.0;
+      contacts += list.touching[p];
+    }
+    return pairs + 3.0 * contacts + static_cast<double>(to - from);
+  };
+  const double first = work(0, middle), second = work(middle, static_cast<std::size_t>(n));
+  EXPECT_NEAR(first / second, 1.0, 0.05) << "rows 0.." << middle << " of " << n;
+  // Not the equal slabs (the pile's rows hold more contacts than the base's).
+  EXPECT_GT(std::abs(static_cast<double>(middle) - 0.5 * static_cast<double>(n)), 20.0);
+  EXPECT_EQ(list.particle_share(0, 2, n), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{0, middle}));
+  EXPECT_EQ(list.particle_share(1, 2, n), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{middle, n}));
+  EXPECT_EQ(list.particle_share(1, 3, n), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{n / 3, 2 * n / 3}));
+  EXPECT_EQ(list.particle_share(1, 2, n + 1),
+            (std::pair<std::ptrdiff_t, std::ptrdiff_t>{(n + 1) / 2, n + 1}));
+}
+
 TEST(HertzLanes, FusedGravityGivesTheBitsOfTheGravityFixAfterThePairLoop) {
   testing::ScriptRunner runner;
   runner.run(
