@@ -178,9 +178,10 @@ TouchCounts find_touching_in(const std::uint32_t* __restrict first, const std::u
     const std::uint32_t i = first[q], j = second[q];
     const double radsum = radius[i] + radius[j];
     Vec3 del = x[i] - x[j];
-    if constexpr (Px) del.x = MinimumImage::fold(del.x, length.x);
-    if constexpr (Py) del.y = MinimumImage::fold(del.y, length.y);
-    if constexpr (Pz) del.z = MinimumImage::fold(del.z, length.z);
+    // Only |del| matters here.
+    if constexpr (Px) del.x = MinimumImage::folded_magnitude(del.x, length.x);
+    if constexpr (Py) del.y = MinimumImage::folded_magnitude(del.y, length.y);
+    if constexpr (Pz) del.z = MinimumImage::folded_magnitude(del.z, length.z);
     const std::uint8_t now = norm2(del) < radsum * radsum ? 1 : 0;
     const std::uint8_t before = touching[q];
     touching[q] = now;

@@ -29,6 +29,13 @@ struct MinimumImage {
     folded = delta < -half ? delta + l : folded;
     return folded;
   }
+  /// |fold(delta, l)| to the bit, as min(|delta|, ||delta| - l|): no selection, so a loop that
+  /// needs only the distance runs without a branch on which side of the face a pair lies (a
+  /// coin toss the branch predictor loses).
+  static double folded_magnitude(double delta, double l) {
+    const double a = std::fabs(delta);
+    return std::min(a, std::fabs(a - l));
+  }
   [[nodiscard]] Vec3 operator()(Vec3 delta) const {
     if (periodic[0]) delta.x = fold(delta.x, length.x);
     if (periodic[1]) delta.y = fold(delta.y, length.y);
@@ -152,18 +159,12 @@ struct DriftFollowUp {
     if (!check) return;
     const Vec3* __restrict at_build = built;
     const double limit = limit2;
-    // The folded magnitude min(|d|, |(|d|) - l|) has the bits of |MinimumImage::fold(d, l)| for
-    // every d, and a loop of it vectorises (no selections).
-    auto folded = [](double delta, double l) {
-      const double a = std::fabs(delta);
-      return std::min(a, std::fabs(a - l));
-    };
     unsigned far = 0;
     for (std::ptrdiff_t i = begin; i < end; ++i) {
       double dx = x[i].x - at_build[i].x, dy = x[i].y - at_build[i].y, dz = x[i].z - at_build[i].z;
-      if constexpr (PX::value) dx = folded(dx, length.x);
-      if constexpr (PY::value) dy = folded(dy, length.y);
-      if constexpr (PZ::value) dz = folded(dz, length.z);
+      if constexpr (PX::value) dx = MinimumImage::folded_magnitude(dx, length.x);
+      if constexpr (PY::value) dy = MinimumImage::folded_magnitude(dy, length.y);
+      if constexpr (PZ::value) dz = MinimumImage::folded_magnitude(dz, length.z);
       // "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a rebuild.
       far |= static_cast<unsigned>(!(dx * dx + dy * dy + dz * dz <= limit));
     }

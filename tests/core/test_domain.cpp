@@ -66,6 +66,23 @@ TEST(Domain, LoopFormGivesTheBitsOfTheDomainAndTheNearestImage) {
   }
 }
 
+TEST(Domain, FoldedMagnitudeHasTheBitsOfTheFoldsMagnitude) {
+  std::mt19937_64 random(5);
+  for (const double l : {2.0, 0.3, 0.01}) {
+    std::uniform_real_distribution<double> within(-3.0 * l, 3.0 * l);
+    for (int k = 0; k < 20000; ++k) {
+      // Random displacements, and the edges: +-l/2 exactly, just beyond, +-l, zeros.
+      const double edges[] = {
+          0.5 * l, -0.5 * l, std::nextafter(0.5 * l, l), -std::nextafter(0.5 * l, l), l, -l, 0.0, -0.0};
+      const double delta = k < 8 ? edges[k] : within(random);
+      const double folded = std::fabs(MinimumImage::fold(delta, l));
+      const double magnitude = MinimumImage::folded_magnitude(delta, l);
+      ASSERT_EQ(std::memcmp(&folded, &magnitude, sizeof(double)), 0) << delta << " in " << l;
+    }
+  }
+  EXPECT_TRUE(std::isnan(MinimumImage::folded_magnitude(std::numeric_limits<double>::quiet_NaN(), 1.0)));
+}
+
 TEST(Domain, WrapBringsCoordinatesIntoTheBoxAndSurvivesBlownUpValues) {
   Domain d = box({true, true, true});
   Vec3 p{1.7, -0.1, 1.0 + 0.025};  // x above hi by 0.2, y below lo by 0.1, z 1.5 lengths above lo
