@@ -48,15 +48,15 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2 w1 w2
+declare -a lig t1 t2 w1 w2 x4
 for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
   t2+=("$(run_talus 2 in.bench t2_$rep)")
   w1+=("$(run_talus 1 in.bench_wet w1_$rep)")
   w2+=("$(run_talus 2 in.bench_wet w2_$rep)")
+  x4+=("$(run_talus 1 in.bench_x4 x4_$rep)")  # in the rounds too: the 4x ratio is best against best
 done
-x4=$(run_talus 1 in.bench_x4 x4)
 OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
 OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" two.dump
 
@@ -74,7 +74,7 @@ echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/
 echo "  Talus, 2 threads     : $t2_best   ($(rate $n "$t2_best") particle-steps/s)"
 echo "  Talus, 1 thread, wet : $w1_best   ($(rate $n "$w1_best") particle-steps/s)"
 echo "  Talus, 2 threads, wet: $w2_best   ($(rate $n "$w2_best") particle-steps/s)"
-x4_time=${x4% *}
+x4_time=$(best "${x4[@]}")
 echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
 echo "ratios:"
 if [ $have_liggghts = 1 ]; then
@@ -85,7 +85,7 @@ echo "  under water / dry, 1 thread: $(awk -v a="$w1_best" -v b="$t1_best" 'BEGI
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
-rss1=${t1[0]#* }; rss4=${x4#* }
+rss1=${t1[0]#* }; rss4=${x4[0]#* }
 echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"
 if cmp -s one.dump two.dump; then echo "bitwise: 1 and 2 threads give identical final states"; else echo "bitwise: 1 and 2 threads DIFFER"; fi
 # What two threads can gain on this machine at all (SMT siblings share the FP units).
