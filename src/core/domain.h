@@ -59,15 +59,10 @@ struct Domain {
     return true;
   }
 
-  /// The minimum-image displacement for `delta` = b - a.
-  [[nodiscard]] Vec3 minimum_image(Vec3 delta) const {
-    if (periodic[0]) delta.x = MinimumImage::fold(delta.x, hi.x - lo.x);
-    if (periodic[1]) delta.y = MinimumImage::fold(delta.y, hi.y - lo.y);
-    if (periodic[2]) delta.z = MinimumImage::fold(delta.z, hi.z - lo.z);
-    return delta;
-  }
   /// The minimum image as a value (for loops).
   [[nodiscard]] MinimumImage image() const { return {periodic, Vec3{hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}}; }
+  /// The minimum-image displacement for `delta` = b - a.
+  [[nodiscard]] Vec3 minimum_image(Vec3 delta) const { return image()(delta); }
 
   /// Wraps a position back into the box along periodic directions.
   void wrap(Vec3& p) const {

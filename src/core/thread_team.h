@@ -113,18 +113,4 @@ void parallel_for(std::ptrdiff_t n, std::ptrdiff_t minimum, Body&& body) {
   });
 }
 
-/// Whether pred(i) holds for some i in [0, n), split like parallel_for; pred runs for every i
-/// (it may have side effects on item i).
-template <class Pred>
-bool parallel_any(std::ptrdiff_t n, std::ptrdiff_t minimum, Pred&& pred) {
-  std::atomic<bool> any{false};
-  parallel_region(n, minimum, [&](const TeamMember& member) {
-    const auto [begin, end] = member.slab(n);
-    bool mine = false;
-    for (std::ptrdiff_t i = begin; i < end; ++i) mine |= static_cast<bool>(pred(i));
-    if (mine) any.store(true, std::memory_order_relaxed);
-  });
-  return any.load(std::memory_order_relaxed);
-}
-
 }  // namespace talus

@@ -91,17 +91,6 @@ std::size_t NeighborList::touching_count() const {
   return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
 }
 
-bool NeighborList::moved_too_far(const ParticleStore& particles, const Domain& domain) const {
-  if (x_at_build_.size() != particles.size()) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  const auto n = static_cast<std::ptrdiff_t>(particles.size());
-  // "!(d2 <= limit)" is also true for NaN, so a blown-up particle forces a rebuild, where the
-  // run's particle check reports it.
-  return parallel_any(n, kParallelMinimum, [&](std::ptrdiff_t i) {
-    return !(norm2(domain.minimum_image(particles.x[i] - x_at_build_[i])) <= limit2);
-  });
-}
-
 void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling) {
   const std::size_t n = particles.size();
   if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");

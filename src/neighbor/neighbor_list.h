@@ -63,13 +63,10 @@ class NeighborList {
   /// Builds the list from scratch, keeping the history of pairs that were touching.
   /// `rolling` allocates the rolling history and torques (rolling resistance in use).
   void build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling = false);
-  /// True when some particle moved more than skin/2 since the last build (or the particle
-  /// count changed). Global ids must stay below 2^63.
-  [[nodiscard]] bool moved_too_far(const ParticleStore& particles, const Domain& domain) const;
-  /// The positions at the last build and (skin/2)^2, for loops that test each particle on the
-  /// way (|minimum image of x - x_at_build|^2 > limit; the caller checks that the particle count is that
-  /// of the last build, built_for). "!(d2 <= limit)" is also true for NaN: a blown-up particle forces a
-  /// rebuild.
+  /// The positions at the last build and (skin/2)^2, for the run's test whether a particle
+  /// moved more than skin/2 since (DriftFollowUp: |minimum image of x - x_at_build|^2 > limit,
+  /// NaN included; the caller checks that the particle count is that of the last build,
+  /// built_for).
   [[nodiscard]] const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
   [[nodiscard]] double move_limit2() const { return 0.25 * skin_ * skin_; }
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }

@@ -78,19 +78,6 @@ TEST_P(ThreadTeamTest, BarrierPublishesWhatEachMemberWrote) {
   EXPECT_EQ(std::accumulate(wrong_by_member.begin(), wrong_by_member.end(), 0L), 0);
 }
 
-TEST_P(ThreadTeamTest, ParallelAnyFindsOneItemAndRunsEveryItem) {
-  const ThreadCount count(GetParam());
-  const std::ptrdiff_t n = 5000;
-  std::vector<int> seen(static_cast<std::size_t>(n), 0);
-  const bool found = parallel_any(n, 1, [&](std::ptrdiff_t i) {
-    seen[static_cast<std::size_t>(i)] = 1;
-    return i == 4321;
-  });
-  EXPECT_TRUE(found);
-  EXPECT_EQ(std::accumulate(seen.begin(), seen.end(), 0), n);
-  EXPECT_FALSE(parallel_any(n, 1, [](std::ptrdiff_t i) { return i < 0; }));
-}
-
 TEST_P(ThreadTeamTest, AnExceptionInAMemberReachesTheCaller) {
   const ThreadCount count(GetParam());
   const int last = GetParam() - 1;

@@ -75,12 +75,25 @@ TEST(NeighborList, RebuildNeededAfterHalfTheSkin) {
   const Domain d = box(false);
   NeighborList list;
   list.build(p, d, 0.1);
+  ASSERT_TRUE(list.built_for(p.size()));
+  // The run's test (the drift's follow-up) against the list's positions and limit.
+  auto moved_too_far = [&] {
+    DriftFollowUp follow_up;
+    follow_up.lo = d.lo;
+    follow_up.hi = d.hi;
+    follow_up.image = d.image();
+    follow_up.built = list.positions_at_build().data();
+    follow_up.limit2 = list.move_limit2();
+    follow_up.check = true;
+    follow_up.apply(p.x.data(), 0, static_cast<std::ptrdiff_t>(p.size()));
+    return follow_up.moved.load();
+  };
   p.x[3].x += 0.049;
-  EXPECT_FALSE(list.moved_too_far(p, d));
+  EXPECT_FALSE(moved_too_far());
   p.x[3].x += 0.002;
-  EXPECT_TRUE(list.moved_too_far(p, d));
+  EXPECT_TRUE(moved_too_far());
   p.x[3].x = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(list.moved_too_far(p, d));  // a NaN always forces the check
+  EXPECT_TRUE(moved_too_far());  // a NaN always forces the check
 }
 
 TEST(NeighborList, SpatialOrderGroupsNearbyParticles) {
