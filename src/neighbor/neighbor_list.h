@@ -63,12 +63,14 @@ class NeighborList {
   /// Builds the list from scratch, keeping the history of pairs that were touching.
   /// `rolling` allocates the rolling history and torques (rolling resistance in use).
   void build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling = false);
-  /// The positions at the last build and (skin/2)^2, for the run's test whether a particle
-  /// moved more than skin/2 since (DriftFollowUp: |minimum image of x - x_at_build|^2 > limit,
-  /// NaN included; the caller checks that the particle count is that of the last build,
-  /// built_for).
-  [[nodiscard]] const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
-  [[nodiscard]] double move_limit2() const { return 0.25 * skin_ * skin_; }
+  /// The drift's follow-up for this box against this list: the wrap and, when `check`, the
+  /// run's test whether a particle moved more than skin/2 since the last build (|minimum image
+  /// of x - x at the build|^2 > (skin/2)^2, NaN included). With `check` the caller makes sure
+  /// the particle count is that of the last build (built_for).
+  [[nodiscard]] DriftFollowUp drift_follow_up(const Domain& domain, bool check) const {
+    return DriftFollowUp{domain.lo, domain.hi, domain.image(), x_at_build_.data(), 0.25 * skin_ * skin_,
+                         check};
+  }
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
   /// Forgets all pairs and history (after particles were added or removed between runs the
   /// next build still transfers history by id).

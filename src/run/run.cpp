@@ -110,13 +110,7 @@ bool integrate_first_half(Simulation& sim, bool check_moved) {
   const NeighborList& list = sim.neighbors;
   // A changed particle count means a rebuild anyway (and no per-particle comparison).
   const bool count_changed = check_moved && !list.built_for(p.size());
-  DriftFollowUp follow_up;
-  follow_up.lo = domain.lo;
-  follow_up.hi = domain.hi;
-  follow_up.image = domain.image();
-  follow_up.built = list.positions_at_build().data();
-  follow_up.limit2 = list.move_limit2();
-  follow_up.check = check_moved && !count_changed;
+  DriftFollowUp follow_up = list.drift_follow_up(domain, check_moved && !count_changed);
   Fix* last_integrator = nullptr;
   for (auto& fix : sim.fixes)
     if (fix->integrates()) last_integrator = fix.get();

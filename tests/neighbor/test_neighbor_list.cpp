@@ -78,13 +78,7 @@ TEST(NeighborList, RebuildNeededAfterHalfTheSkin) {
   ASSERT_TRUE(list.built_for(p.size()));
   // The run's test (the drift's follow-up) against the list's positions and limit.
   auto moved_too_far = [&] {
-    DriftFollowUp follow_up;
-    follow_up.lo = d.lo;
-    follow_up.hi = d.hi;
-    follow_up.image = d.image();
-    follow_up.built = list.positions_at_build().data();
-    follow_up.limit2 = list.move_limit2();
-    follow_up.check = true;
+    DriftFollowUp follow_up = list.drift_follow_up(d, true);
     follow_up.apply(p.x.data(), 0, static_cast<std::ptrdiff_t>(p.size()));
     return follow_up.moved.load();
   };
