@@ -7,6 +7,9 @@ target_include_directories(talus_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # No fused multiply-adds anywhere: the SIMD contact lanes must give the scalar law's bits, and
 # results must not depend on which instruction set a file was built for.
 target_compile_options(talus_lib PUBLIC -ffp-contract=off)
+# core/lane4.h's inline helpers return vectors: GCC notes that their ABI differs with and
+# without AVX, which matters only for calls across translation units, and there are none.
+target_compile_options(talus_lib PUBLIC -Wno-psabi)
 target_compile_definitions(talus_lib PRIVATE TALUS_DEFAULT_POTENTIALS="${PROJECT_SOURCE_DIR}/potentials")
 target_link_libraries(talus_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PkgConfig::FFTW3
                                        ${FFTW3_THREADS_LIBRARY} ${VTK_LIBRARIES})

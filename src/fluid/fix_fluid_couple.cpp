@@ -111,6 +111,12 @@ class FixFluidCouple : public Fix {
     }
     ParticleStore& p = sim.particles;
     const std::size_t n = std::min(p.size(), force_.size());
+    if (group_bit() == 1u) {  // group all (bit 0): every particle, no test (the loop vectorises)
+      Vec3* __restrict f = p.f.data();
+      const Vec3* __restrict add = force_.data();
+      for (std::size_t i = 0; i < n; ++i) f[i] += add[i];
+      return;
+    }
     for (std::size_t i = 0; i < n; ++i)
       if (p.mask[i] & group_bit()) p.f[i] += force_[i];
   }

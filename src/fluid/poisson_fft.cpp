@@ -3,9 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
+
+#include "core/lane4.h"
 
 namespace talus {
 namespace {
@@ -62,6 +65,93 @@ Axis make_axis(int n, double h, PressureEnd lo, PressureEnd hi) {
   return axis;
 }
 
+/// The matrix [out][in] of FFTW's 1D transform `kind` of n values: column j is the transform
+/// of the unit vector e_j.
+std::vector<double> transform_matrix(int n, fftw_r2r_kind kind) {
+  const auto size = static_cast<std::size_t>(n);
+  std::vector<double> matrix(size * size);
+  std::unique_ptr<double, void (*)(void*)> line(fftw_alloc_real(size), fftw_free);
+  if (!line) throw std::bad_alloc();
+  fftw_plan plan = nullptr;
+  {
+    const std::lock_guard lock(planner_mutex());
+    plan = fftw_plan_r2r_1d(n, line.get(), line.get(), kind, FFTW_ESTIMATE);
+  }
+  if (!plan) throw std::runtime_error("FFTW could not plan a 1D pressure transform");
+  for (std::size_t j = 0; j < size; ++j) {
+    std::fill_n(line.get(), size, 0.0);
+    line.get()[j] = 1.0;
+    fftw_execute(plan);
+    for (std::size_t k = 0; k < size; ++k) matrix[k * size + j] = line.get()[k];
+  }
+  {
+    const std::lock_guard lock(planner_mutex());
+    fftw_destroy_plan(plan);
+  }
+  return matrix;
+}
+
+/// out[i] = sum_q coefficient[q] in[q step + i] for i < length: `terms` rows of `in`, `step`
+/// apart, combined into one. Each output is summed over q in order from +0, so every
+/// instruction-set clone gives the same bits; 16 (then 4) outputs are kept in registers while q
+/// runs.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
+    const double* __restrict coefficient, std::size_t terms, const double* __restrict in, std::size_t step,
+    double* __restrict out, std::size_t length) {
+  std::size_t i = 0;
+  for (; i + 16 <= length; i += 16) {
+    Lane4 s0{}, s1{}, s2{}, s3{};
+    for (std::size_t q = 0; q < terms; ++q) {
+      const double c = coefficient[q];
+      const double* source = in + q * step + i;
+      s0 += c * load4(source);
+      s1 += c * load4(source + 4);
+      s2 += c * load4(source + 8);
+      s3 += c * load4(source + 12);
+    }
+    store4(out + i, s0);
+    store4(out + i + 4, s1);
+    store4(out + i + 8, s2);
+    store4(out + i + 12, s3);
+  }
+  for (; i + 4 <= length; i += 4) {
+    Lane4 s0{};
+    for (std::size_t q = 0; q < terms; ++q) s0 += coefficient[q] * load4(in + q * step + i);
+    store4(out + i, s0);
+  }
+  for (; i < length; ++i) {
+    double sum = 0.0;
+    for (std::size_t q = 0; q < terms; ++q) sum += coefficient[q] * in[q * step + i];
+    out[i] = sum;
+  }
+}
+
+/// out = in transposed: in has `rows` rows of `columns` values, out `columns` rows of `rows`;
+/// by tiles of 4 x 4 (both sides touch four lines at a time).
+void transpose(const double* __restrict in, std::size_t columns, std::size_t rows, double* __restrict out) {
+  std::size_t r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    const double* __restrict source = in + r * columns;
+    std::size_t c = 0;
+    for (; c + 4 <= columns; c += 4)
+      for (std::size_t a = 0; a < 4; ++a)
+        for (std::size_t b = 0; b < 4; ++b) out[(c + a) * rows + r + b] = source[b * columns + c + a];
+    for (; c < columns; ++c)
+      for (std::size_t b = 0; b < 4; ++b) out[c * rows + r + b] = source[b * columns + c];
+  }
+  for (; r < rows; ++r)
+    for (std::size_t c = 0; c < columns; ++c) out[c * rows + r] = in[r * columns + c];
+}
+
+/// out[(o m + p) S + i] = sum_q matrix[p][q] in[(o m + q) S + i] for o < outer, p < m, i < S:
+/// the m x m matrix applied along a direction of stride S, `outer` blocks of m S values.
+void apply_along(const double* matrix, std::size_t m, std::size_t stride, std::size_t outer, const double* in,
+                 double* out) {
+  for (std::size_t o = 0; o < outer; ++o)
+    for (std::size_t p = 0; p < m; ++p)
+      combine_rows(matrix + p * m, m, in + o * m * stride, stride, out + (o * m + p) * stride, stride);
+}
+
 }  // namespace
 
 PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array<PressureEnd, 2>, 3> ends) {
@@ -82,7 +172,18 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
         (line_axis_ < 0 || cells[d] > cells[static_cast<std::size_t>(line_axis_)]))
       line_axis_ = d;
   const std::array<int, 3> stride{1, cells[0], cells[0] * cells[1]};
-  {
+  cells_ = cells;
+  if (line_axis_ == 0 && cells[1] <= kDenseLimit && cells[2] <= kDenseLimit) {
+    for (int t = 0; t < 2; ++t) {
+      const Axis& axis = axes[static_cast<std::size_t>(t + 1)];
+      dense_forward_[static_cast<std::size_t>(t)] = transform_matrix(cells[t + 1], axis.forward);
+      dense_backward_[static_cast<std::size_t>(t)] = transform_matrix(cells[t + 1], axis.backward);
+    }
+    dense_work_.assign(size_, 0.0);
+    if (ends[1][0] == PressureEnd::ZeroGradient && ends[1][1] == PressureEnd::ZeroGradient)
+      make_cosine_fold(cells[1]);
+  }
+  if (!dense_transforms()) {
     const std::lock_guard lock(planner_mutex());
     if (line_axis_ < 0) {
       // Row-major order: z is the slowest index, x the fastest.
@@ -109,7 +210,8 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
                                          backward.data(), FFTW_ESTIMATE));
     }
   }
-  if (!forward_ || !backward_) throw std::runtime_error("FFTW could not plan the pressure transforms");
+  if (!dense_transforms() && (!forward_ || !backward_))
+    throw std::runtime_error("FFTW could not plan the pressure transforms");
   if (line_axis_ < 0) {
     const double normalisation = axes[0].normalisation * axes[1].normalisation * axes[2].normalisation;
     inverse_eigenvalue_.resize(size_);
@@ -138,6 +240,10 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   line_stride_ = static_cast<std::size_t>(stride[line_axis_]);
   modes_ = static_cast<std::size_t>(cells[a]) * cells[b];
   row_modes_ = static_cast<std::size_t>(cells[a]);  // a is x unless the lines run along x
+  if (dense_transforms()) {                         // transposed: value i of mode m at i * modes + m
+    line_stride_ = modes_;
+    row_modes_ = modes_;
+  }
   line_start_.resize(modes_);
   const double inv_h2 = 1.0 / (h * h);
   const double normalisation = axes[a].normalisation * axes[b].normalisation;
@@ -149,7 +255,10 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   std::size_t mode = 0;
   for (int mb = 0; mb < cells[b]; ++mb)
     for (int ma = 0; ma < cells[a]; ++ma, ++mode) {
-      line_start_[mode] = static_cast<std::size_t>(ma) * stride[a] + static_cast<std::size_t>(mb) * stride[b];
+      // Dense transforms: the lines are solved transposed, the modes side by side.
+      line_start_[mode] = dense_transforms() ? mode
+                                             : static_cast<std::size_t>(ma) * stride[a] +
+                                                   static_cast<std::size_t>(mb) * stride[b];
       const double lambda =
           axes[a].lambda[static_cast<std::size_t>(ma)] + axes[b].lambda[static_cast<std::size_t>(mb)];
       const bool fixed_lo = ends[line_axis_][0] == PressureEnd::FixedValue,
@@ -185,8 +294,110 @@ void PoissonFft::solve(const std::vector<double>& in, std::vector<double>& out, 
   out.assign(data, data + size_);
 }
 
+void PoissonFft::make_cosine_fold(int n) {
+  const auto size = static_cast<std::size_t>(n);
+  const std::size_t half = size / 2, upper = (size + 1) / 2;  // mirrored pairs; with the middle row
+  const double pi = std::numbers::pi;
+  auto cosine = [&](std::size_t k, std::size_t j) {
+    return std::cos(pi * static_cast<double>(k) * (static_cast<double>(j) + 0.5) / static_cast<double>(n));
+  };
+  // Forward (REDFT10): Y_k = 2 sum_j X_j cos(pi k (j + 1/2) / n); row k over j < upper.
+  fold_forward_.assign(size * upper, 0.0);
+  for (std::size_t k = 0; k < size; ++k)
+    for (std::size_t j = 0; j < upper; ++j) fold_forward_[k * upper + j] = 2.0 * cosine(k, j);
+  // Backward (REDFT01): Y_j = X_0 + 2 sum_{k >= 1} X_k cos(pi k (j + 1/2) / n), for j < upper,
+  // split into the even and the odd k.
+  fold_backward_even_.assign(upper * upper, 0.0);
+  fold_backward_odd_.assign(upper * half, 0.0);
+  for (std::size_t j = 0; j < upper; ++j) {
+    for (std::size_t k = 0; k < size; k += 2)
+      fold_backward_even_[j * upper + k / 2] = k == 0 ? 1.0 : 2.0 * cosine(k, j);
+    for (std::size_t k = 1; k < size; k += 2) fold_backward_odd_[j * half + k / 2] = 2.0 * cosine(k, j);
+  }
+  fold_work_.assign(size * static_cast<std::size_t>(cells_[0]), 0.0);
+}
+
+void PoissonFft::cosine_forward(const double* in, double* out) {
+  const auto nx = static_cast<std::size_t>(cells_[0]), n = static_cast<std::size_t>(cells_[1]),
+             nz = static_cast<std::size_t>(cells_[2]);
+  const std::size_t half = n / 2, upper = (n + 1) / 2;
+  double* __restrict sums = fold_work_.data();         // rows j < upper: X_j + X_{n-1-j}
+  double* __restrict differences = sums + upper * nx;  // rows j < half: X_j - X_{n-1-j}
+  for (std::size_t z = 0; z < nz; ++z) {
+    const double* __restrict plane = in + z * n * nx;
+    for (std::size_t j = 0; j < half; ++j) {
+      const double* __restrict low = plane + j * nx;
+      const double* __restrict high = plane + (n - 1 - j) * nx;
+      for (std::size_t i = 0; i < nx; ++i) {
+        sums[j * nx + i] = low[i] + high[i];
+        differences[j * nx + i] = low[i] - high[i];
+      }
+    }
+    if (upper > half) std::copy_n(plane + half * nx, nx, sums + half * nx);  // the middle row
+    // cos(pi k (n - 1 - j + 1/2) / n) = (-1)^k cos(pi k (j + 1/2) / n): even k take the sums,
+    // odd k the differences (and nothing of the middle row, whose cosine is zero).
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool even = k % 2 == 0;
+      combine_rows(fold_forward_.data() + k * upper, even ? upper : half, even ? sums : differences, nx,
+                   out + (z * n + k) * nx, nx);
+    }
+  }
+}
+
+void PoissonFft::cosine_backward(const double* in, double* out) {
+  const auto nx = static_cast<std::size_t>(cells_[0]), n = static_cast<std::size_t>(cells_[1]),
+             nz = static_cast<std::size_t>(cells_[2]);
+  const std::size_t half = n / 2, upper = (n + 1) / 2;
+  double* __restrict even = fold_work_.data();
+  double* __restrict odd = even + nx;
+  for (std::size_t z = 0; z < nz; ++z) {
+    const double* plane = in + z * n * nx;
+    double* target = out + z * n * nx;
+    // Y_j = E_j + O_j and Y_{n-1-j} = E_j - O_j, E and O the sums over the even and odd k.
+    for (std::size_t j = 0; j < upper; ++j) {
+      combine_rows(fold_backward_even_.data() + j * upper, upper, plane, 2 * nx, even, nx);
+      double* __restrict low = target + j * nx;
+      if (j == n - 1 - j) {  // the middle row: the odd cosines are zero
+        std::copy_n(even, nx, low);
+        continue;
+      }
+      combine_rows(fold_backward_odd_.data() + j * half, half, plane + nx, 2 * nx, odd, nx);
+      double* __restrict high = target + (n - 1 - j) * nx;
+      for (std::size_t i = 0; i < nx; ++i) {
+        low[i] = even[i] + odd[i];
+        high[i] = even[i] - odd[i];
+      }
+    }
+  }
+}
+
+void PoissonFft::dense_transform(bool forward, double* data) {
+  const auto nx = static_cast<std::size_t>(cells_[0]), ny = static_cast<std::size_t>(cells_[1]),
+             nz = static_cast<std::size_t>(cells_[2]);
+  const auto& matrices = forward ? dense_forward_ : dense_backward_;
+  if (fold_forward_.empty())
+    apply_along(matrices[0].data(), ny, nx, nz, data, dense_work_.data());
+  else if (forward)
+    cosine_forward(data, dense_work_.data());
+  else
+    cosine_backward(data, dense_work_.data());
+  apply_along(matrices[1].data(), nz, nx * ny, 1, dense_work_.data(), data);
+}
+
 void PoissonFft::solve_buffer(double divisor) {
   double* data = buffer_.get();
+  if (dense_transforms()) {
+    // The transformed lines transposed (modes side by side: the solves run across them), solved,
+    // and back.
+    dense_transform(true, data);
+    const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
+    double* __restrict work = dense_work_.data();
+    transpose(data, length, modes, work);
+    solve_lines(work, line_scale_ / divisor);
+    transpose(work, modes, length, data);
+    dense_transform(false, data);
+    return;
+  }
   fftw_execute(forward_.get());
   if (line_axis_ < 0) {
     for (std::size_t i = 0; i < size_; ++i) data[i] *= inverse_eigenvalue_[i];
@@ -223,8 +434,9 @@ void PoissonFft::solve_lines(double* data, double scale) {
   }
   // Forward elimination, then back substitution:
   //   y_i = (r_i + y_{i-1} / h^2) / pivot_i,  x_i = y_i - c'_i x_{i+1}.
-  if (line_axis_ != 0) {
-    // Lines across x: the lines of one row of x modes lie side by side, a row of them at a time.
+  if (line_axis_ != 0 || dense_transforms()) {
+    // Lines across x (or transposed): the lines of one row of modes lie side by side, a row of
+    // them at a time.
     for (std::size_t first = 0; first < modes_; first += row_modes_)
       solve_line_row(data + line_start_[first], first, scale);
   } else {
@@ -236,7 +448,9 @@ void PoissonFft::solve_lines(double* data, double scale) {
   }
 }
 
-void PoissonFft::solve_line_row(double* __restrict row, std::size_t first_mode, double scale) const {
+__attribute__((target_clones("avx2", "default"))) void PoissonFft::solve_line_row(double* __restrict row,
+                                                                                  std::size_t first_mode,
+                                                                                  double scale) const {
   const auto length = static_cast<std::size_t>(line_length_);
   const std::size_t count = row_modes_, stride = line_stride_, modes = modes_;
   const double coupling = line_coupling_;

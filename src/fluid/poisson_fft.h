@@ -16,6 +16,12 @@
 /// replaces the longest transform by O(n) work and gives the same answer. Used as the
 /// preconditioner of the conjugate gradients for the variable-coefficient equation.
 /// Plans use FFTW_ESTIMATE and one thread, so the result does not depend on timing or threads.
+/// When the lines run along x and both transverse directions have at most kDenseLimit cells
+/// (the paper's a = 1 grid: 60 x 20 x 5), the transverse transforms are instead products with
+/// the transforms' matrices (built from FFTW's own 1D transforms of the unit vectors, so they
+/// are the same transforms), applied along y and then z to whole x rows at a time: the loops
+/// run along x and vectorise, where FFTW's short strided transforms cost about three times as
+/// many instructions. The same operations in the same order for any instruction set.
 #pragma once
 
 #include <fftw3.h>
@@ -44,6 +50,10 @@ class PoissonFft {
   [[nodiscard]] double* buffer() { return buffer_.get(); }
   void solve_buffer(double divisor);
   [[nodiscard]] bool singular() const { return singular_; }
+  /// Whether the transverse transforms are dense matrix products (see the header comment).
+  [[nodiscard]] bool dense_transforms() const { return !dense_forward_[0].empty(); }
+  /// The largest transverse size transformed by matrix products.
+  static constexpr int kDenseLimit = 32;
 
  private:
   struct PlanDeleter {
@@ -77,6 +87,22 @@ class PoissonFft {
   std::vector<std::size_t> line_start_;              ///< first index of each mode's line
   std::vector<double> elimination_, pivot_inverse_;  ///< Thomas factors c'_i and 1/pivot_i, [i * modes + m]
   std::vector<double> singular_line_;                ///< the singular line's solution, set aside
+  // Dense transverse transforms (lines along x): per transverse direction (0: y, 1: z) the
+  // forward and backward matrices (row-major, [out][in]), the sizes, and a work buffer.
+  std::array<std::vector<double>, 2> dense_forward_, dense_backward_;
+  std::array<int, 3> cells_{};
+  std::vector<double> dense_work_;
+  /// The forward or backward transforms along y then z of `data` (the result back in data).
+  void dense_transform(bool forward, double* data);
+  // Along a y with zero gradient at both ends (cosine transforms), the mirror symmetry of the
+  // cosines halves the products: the forward transform takes the sums and differences of
+  // mirrored rows, the backward one makes mirrored rows from the sums over even and odd modes.
+  std::vector<double> fold_forward_;                            ///< [k][j < (n+1)/2]
+  std::vector<double> fold_backward_even_, fold_backward_odd_;  ///< [j < (n+1)/2][even or odd k]
+  std::vector<double> fold_work_;                               ///< folded rows of one z plane
+  void make_cosine_fold(int n);
+  void cosine_forward(const double* in, double* out);
+  void cosine_backward(const double* in, double* out);
 };
 
 }  // namespace talus

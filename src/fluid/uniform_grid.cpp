@@ -29,6 +29,7 @@
 
 #include "core/domain.h"
 #include "core/error.h"
+#include "core/lane4.h"
 #include "core/select.h"
 #include "core/serialize.h"
 #include "core/simulation.h"
@@ -149,14 +150,71 @@ inline void add_direction_terms(const Neighbours& n, const double* u, int i, dou
   convection += (std::max(advecting, 0.0) * from_below + std::min(advecting, 0.0) * from_above) * inv_2h;
 }
 
+/// One row of faces of component C for the predictor (UniformGrid::advance): its arrays from
+/// the row's first face, the neighbours along x, y and z, and the number of faces.
+struct PredictorRow {
+  const double *u, *alpha_face, *exchange, *exchange_velocity;
+  double *viscous, *star, *coefficient, *correction;
+  Neighbours nx, ny, nz;
+  int count;
+};
+/// The predictor's constants: 1/(2h), 1/h^2, rho_f, nu, mu, the periodic gravity along C, dt.
+struct PredictorConstants {
+  double inv_2h, inv_h2, rho, nu, viscosity, gravity, dt;
+};
+
+/// The predictor on a row (UniformGrid's header: u*, the corrector's c and the pressure
+/// equation's coefficient alpha c), with the drag implicit. No face the row writes is read in
+/// it. Built for AVX2 too (4 faces per instruction, the same operations: the same bits).
+template <int C, bool ModelA>
+__attribute__((target_clones("avx2", "default"))) void predict_row(const PredictorRow& row,
+                                                                   const PredictorConstants& k) {
+  const double* __restrict u = row.u;
+  const double* __restrict alpha_face = row.alpha_face;
+  const double* __restrict exchange = row.exchange;
+  const double* __restrict exchange_velocity = row.exchange_velocity;
+  double* __restrict viscous = row.viscous;
+  double* __restrict star = row.star;
+  double* __restrict coefficient = row.coefficient;
+  double* __restrict correction = row.correction;
+  // Copies the loop can keep in registers.
+  const Neighbours nx = row.nx, ny = row.ny, nz = row.nz;
+  const double inv_2h = k.inv_2h, inv_h2 = k.inv_h2, rho = k.rho, nu = k.nu, viscosity = k.viscosity,
+               gravity = k.gravity, dt = k.dt;
+  const int count = row.count;
+#pragma GCC ivdep
+  for (int i = 0; i < count; ++i) {
+    double convection = 0.0, laplacian = 0.0;
+    add_direction_terms<C == 0>(nx, u, i, inv_2h, laplacian, convection);
+    add_direction_terms<C == 1>(ny, u, i, inv_2h, laplacian, convection);
+    add_direction_terms<C == 2>(nz, u, i, inv_2h, laplacian, convection);
+    laplacian *= inv_h2;
+    // With the drag implicit, alpha rho (u* - u) / dt = alpha rho F + K_pf (U_p - u*):
+    // u* = (alpha rho (u + dt F) + dt K_pf U_p) / (alpha rho + dt K_pf), one division.
+    const double alpha = alpha_face[i];
+    const double alpha_rho = alpha * rho;
+    const double per_denominator = 1.0 / (alpha_rho + dt * exchange[i]);
+    viscous[i] = viscosity * laplacian;
+    star[i] =
+        (alpha_rho * (u[i] + dt * (-convection + nu * laplacian + gravity)) + dt * exchange_velocity[i]) *
+        per_denominator;
+    // The corrector's u = u* - c grad p': c = dt alpha / (alpha rho + dt K) under model A
+    // (the force -alpha grad p), dt / (...) under model B (-grad p); the pressure
+    // equation's coefficient is alpha c.
+    const double c_face = dt * per_denominator * (ModelA ? alpha : 1.0);
+    correction[i] = c_face;
+    coefficient[i] = alpha * c_face;
+  }
+}
+
 /// Cells [begin, end) of a row of y = -div(beta grad x) away from the row's ends (see
 /// UniformGrid::apply_operator_cells; restrict parameters, so that the loop vectorises).
-void operator_row_inner(double* __restrict y, const double* __restrict diagonal, const double* __restrict x,
-                        const double* __restrict x_ylo, const double* __restrict x_yhi,
-                        const double* __restrict x_zlo, const double* __restrict x_zhi,
-                        const double* __restrict wx, const double* __restrict wy,
-                        const double* __restrict wy_hi, const double* __restrict wz,
-                        const double* __restrict wz_hi, std::size_t begin, std::size_t end) {
+__attribute__((target_clones("avx2", "default"))) void operator_row_inner(
+    double* __restrict y, const double* __restrict diagonal, const double* __restrict x,
+    const double* __restrict x_ylo, const double* __restrict x_yhi, const double* __restrict x_zlo,
+    const double* __restrict x_zhi, const double* __restrict wx, const double* __restrict wy,
+    const double* __restrict wy_hi, const double* __restrict wz, const double* __restrict wz_hi,
+    std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i)
     y[i] = diagonal[i] * x[i] - (wx[i] * x[i - 1] + wx[i + 1] * x[i + 1] + wy[i] * x_ylo[i] +
                                  wy_hi[i] * x_yhi[i] + wz[i] * x_zlo[i] + wz_hi[i] * x_zhi[i]);
@@ -193,21 +251,41 @@ void correct_faces(double* __restrict u, double* __restrict stress, const double
 }
 
 /// Conjugate-gradient steps on the items [begin, end) of a block (UniformGrid::solve_pressure),
-/// as restrict-pointer loops the compiler vectorises; the sums are sequential_sum's.
+/// four items at a time: the sums have sequential_sum's four partial sums (in Lane4's lanes),
+/// and so its bits.
 /// p += a d, r -= a q, z = r; returns the sum of r^2.
-double cg_update(double* __restrict p, double* __restrict r, double* __restrict z, const double* __restrict d,
-                 const double* __restrict q, double a, std::size_t begin, std::size_t end) {
-  return sequential_sum(begin, end, [&](std::size_t i) {
+__attribute__((target_clones("avx2", "default"))) double cg_update(double* __restrict p, double* __restrict r,
+                                                                   double* __restrict z,
+                                                                   const double* __restrict d,
+                                                                   const double* __restrict q, double a,
+                                                                   std::size_t begin, std::size_t end) {
+  Lane4 sum{};
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    store4(p + i, load4(p + i) + a * load4(d + i));
+    const Lane4 residual = load4(r + i) - a * load4(q + i);
+    store4(r + i, residual);
+    store4(z + i, residual);
+    sum += residual * residual;
+  }
+  for (; i < end; ++i) {
     p[i] += a * d[i];
     const double residual = r[i] - a * q[i];
     r[i] = residual;
     z[i] = residual;
-    return residual * residual;
-  });
+    sum[0] += residual * residual;
+  }
+  return pairwise_total(sum);
 }
-/// The sum of a_i b_i.
-double block_dot(const double* __restrict a, const double* __restrict b, std::size_t begin, std::size_t end) {
-  return sequential_sum(begin, end, [&](std::size_t i) { return a[i] * b[i]; });
+/// The sum of a_i b_i (sequential_sum's order, four items at a time).
+__attribute__((target_clones("avx2", "default"))) double block_dot(const double* __restrict a,
+                                                                   const double* __restrict b,
+                                                                   std::size_t begin, std::size_t end) {
+  Lane4 sum{};
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4) sum += load4(a + i) * load4(b + i);
+  for (; i < end; ++i) sum[0] += a[i] * b[i];
+  return pairwise_total(sum);
 }
 /// d = z + ratio d.
 void cg_direction(double* __restrict d, const double* __restrict z, double ratio, std::size_t n) {
@@ -470,19 +548,11 @@ class UniformGrid final : public FluidGrid {
     // Row by row, with the component a compile-time constant (the loops over d unroll).
     auto predict = [&]<int C, bool ModelA>(std::integral_constant<int, C>, std::bool_constant<ModelA>) {
       const std::array<std::size_t, 3> stride = strides(C);
-      const double gravity = gravity_periodic_[C], viscosity = settings_.viscosity;
+      const PredictorConstants constants{inv_2h, inv_h2, rho, nu, settings_.viscosity, gravity_periodic_[C],
+                                         dt};
       for_unknown_rows_parallel(C, [&](int first, int last, int j, int k) {
         const std::size_t row = index(C, first, j, k);
-        // The row's arrays from its first face (__restrict: nothing written in the row is read
-        // in it).
-        const double* __restrict u = u_[C].data() + row;
-        const double* __restrict alpha_face = alpha_face_[C].data() + row;
-        const double* __restrict exchange = exchange_[C].data() + row;
-        const double* __restrict exchange_velocity = exchange_velocity_[C].data() + row;
-        double* __restrict viscous = viscous_[C].data() + row;
-        double* __restrict star = star_[C].data() + row;
-        double* __restrict coefficient = coefficient_[C].data() + row;
-        double* __restrict correction = correction_[C].data() + row;
+        const double* u = u_[C].data() + row;
         // Per direction d: u two and one nodes back and ahead, and for d != C the four d-faces
         // around the row's first face (the first, then along C, along d, and both); along the
         // row all of them move by one.
@@ -498,32 +568,12 @@ class UniformGrid final : public FluidGrid {
           }
           n[d] = neighbours(u, stride[d], faces, sd[C], sd[d]);
         }
-        const int count = last - first + 1;
-        // Copies the loop can keep in registers; and no face the row writes is read in it.
-        const Neighbours nx = n[0], ny = n[1], nz = n[2];
-#pragma GCC ivdep
-        for (int i = 0; i < count; ++i) {
-          double convection = 0.0, laplacian = 0.0;
-          add_direction_terms<C == 0>(nx, u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 1>(ny, u, i, inv_2h, laplacian, convection);
-          add_direction_terms<C == 2>(nz, u, i, inv_2h, laplacian, convection);
-          laplacian *= inv_h2;
-          // With the drag implicit, alpha rho (u* - u) / dt = alpha rho F + K_pf (U_p - u*):
-          // u* = (alpha rho (u + dt F) + dt K_pf U_p) / (alpha rho + dt K_pf), one division.
-          const double alpha = alpha_face[i];
-          const double alpha_rho = alpha * rho;
-          const double per_denominator = 1.0 / (alpha_rho + dt * exchange[i]);
-          viscous[i] = viscosity * laplacian;
-          star[i] = (alpha_rho * (u[i] + dt * (-convection + nu * laplacian + gravity)) +
-                     dt * exchange_velocity[i]) *
-                    per_denominator;
-          // The corrector's u = u* - c grad p': c = dt alpha / (alpha rho + dt K) under model A
-          // (the force -alpha grad p), dt / (...) under model B (-grad p); the pressure
-          // equation's coefficient is alpha c.
-          const double c_face = dt * per_denominator * (ModelA ? alpha : 1.0);
-          correction[i] = c_face;
-          coefficient[i] = alpha * c_face;
-        }
+        // The row's arrays from its first face.
+        predict_row<C, ModelA>(
+            {u, alpha_face_[C].data() + row, exchange_[C].data() + row, exchange_velocity_[C].data() + row,
+             viscous_[C].data() + row, star_[C].data() + row, coefficient_[C].data() + row,
+             correction_[C].data() + row, n[0], n[1], n[2], last - first + 1},
+            constants);
       });
     };
     auto predict_all = [&](auto model) {
@@ -705,9 +755,7 @@ class UniformGrid final : public FluidGrid {
     return s;
   }
 
-  Vec3 kinetic_energy() const override {
-    return kinetic_energy_;
-  }
+  Vec3 kinetic_energy() const override { return kinetic_energy_; }
 
   std::string save_state() const override {
     StateWriter out;
@@ -767,9 +815,7 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  [[nodiscard]] std::size_t cells() const {
-    return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
-  }
+  [[nodiscard]] std::size_t cells() const { return static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]; }
   [[nodiscard]] std::size_t cell_index(const std::array<int, 3>& cell) const {
     return static_cast<std::size_t>(cell[0]) +
            static_cast<std::size_t>(n_[0]) * (cell[1] + static_cast<std::size_t>(n_[1]) * cell[2]);
@@ -1039,7 +1085,7 @@ class UniformGrid final : public FluidGrid {
   double apply_operator_dot(const std::vector<double>& x, std::vector<double>& y) const {
     return ordered_block_sum(cells(), [&](std::size_t begin, std::size_t end) {
       apply_operator_cells(x.data(), y.data(), begin, end);
-      return sequential_sum(begin, end, [&](std::size_t i) { return x[i] * y[i]; });
+      return block_dot(x.data(), y.data(), begin, end);
     });
   }
 
@@ -1267,29 +1313,33 @@ class UniformGrid final : public FluidGrid {
   [[nodiscard]] const CachedStencils& cached_stencils(const std::vector<CoupledParticle>& particles,
                                                       std::size_t i) const {
     CachedStencils& cached = stencil_cache_[i];
-    if (!same_point(cached.x, particles[i].x)) {
-      cached.x = particles[i].x;
-      const ParticleStencils both = particle_stencils(particles[i].x);
-      for (int c = 0; c < 3; ++c) cached.node[static_cast<std::size_t>(c)] = node_stencil(c, both);
-      // Trilinear in the cell centres (the centre stencils less the ghosts).
-      int m = 0;
-      for (int e = 0; e < 2; ++e)
-        for (int b = 0; b < 2; ++b)
-          for (int a = 0; a < 2; ++a, ++m) {
-            cached.centre.weight[m] =
-                both.centre[0].weight[a] * both.centre[1].weight[b] * both.centre[2].weight[e];
-            cached.centre.index[m] = static_cast<std::uint32_t>(
-                cell_index({both.centre[0].node[a] - kGhost, both.centre[1].node[b] - kGhost,
-                            both.centre[2].node[e] - kGhost}));
-          }
-    }
+    if (!same_point(cached.x, particles[i].x)) make_stencils(particles[i].x, cached);
     return cached;
+  }
+  /// The stencils of a particle at x, into `cached` (out of line: the check above stays small
+  /// in the loops that call it).
+  [[gnu::noinline]] void make_stencils(const Vec3& x, CachedStencils& cached) const {
+    cached.x = x;
+    const ParticleStencils both = particle_stencils(x);
+    for (int c = 0; c < 3; ++c) node_stencil(c, both, cached.node[static_cast<std::size_t>(c)]);
+    // Trilinear in the cell centres (the centre stencils less the ghosts).
+    const std::size_t nx = static_cast<std::size_t>(n_[0]), plane = nx * static_cast<std::size_t>(n_[1]);
+    int m = 0;
+    for (int e = 0; e < 2; ++e)
+      for (int b = 0; b < 2; ++b) {
+        const double wyz_left = both.centre[1].weight[b], wz = both.centre[2].weight[e];
+        const std::size_t row = plane * static_cast<std::size_t>(both.centre[2].node[e] - kGhost) +
+                                nx * static_cast<std::size_t>(both.centre[1].node[b] - kGhost);
+        for (int a = 0; a < 2; ++a, ++m) {
+          cached.centre.weight[m] = both.centre[0].weight[a] * wyz_left * wz;
+          cached.centre.index[m] =
+              static_cast<std::uint32_t>(row + static_cast<std::size_t>(both.centre[0].node[a] - kGhost));
+        }
+      }
   }
 
   /// Exact equality of two points (false when either holds a NaN).
-  static bool same_point(const Vec3& a, const Vec3& b) {
-    return a.x == b.x && a.y == b.y && a.z == b.z;
-  }
+  static bool same_point(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
   /// How one sphere's volume is split over the (up to) eight cells it overlaps.
   struct VolumeStencil {
@@ -1344,25 +1394,24 @@ class UniformGrid final : public FluidGrid {
     return out;
   }
 
-  /// The nodes of component c from the per-direction stencils.
-  [[nodiscard]] NodeStencil node_stencil(int c, const ParticleStencils& both) const {
-    std::array<AxisStencil, 3> s{};
-    for (int d = 0; d < 3; ++d) s[d] = d == c ? both.face[d] : both.centre[d];
-    const std::size_t sx = 1, sy = static_cast<std::size_t>(dims_[c][0]),
+  /// The nodes of component c from the per-direction stencils, into `out`.
+  void node_stencil(int c, const ParticleStencils& both, NodeStencil& out) const {
+    const AxisStencil& s0 = c == 0 ? both.face[0] : both.centre[0];
+    const AxisStencil& s1 = c == 1 ? both.face[1] : both.centre[1];
+    const AxisStencil& s2 = c == 2 ? both.face[2] : both.centre[2];
+    const std::size_t sy = static_cast<std::size_t>(dims_[c][0]),
                       sz = static_cast<std::size_t>(dims_[c][0]) * static_cast<std::size_t>(dims_[c][1]);
-    NodeStencil out{};
     int m = 0;
     for (int e = 0; e < 2; ++e)
       for (int b = 0; b < 2; ++b) {
         const std::size_t base =
-            sz * static_cast<std::size_t>(s[2].node[e]) + sy * static_cast<std::size_t>(s[1].node[b]);
-        const double wyz = s[1].weight[b] * s[2].weight[e];
+            sz * static_cast<std::size_t>(s2.node[e]) + sy * static_cast<std::size_t>(s1.node[b]);
+        const double wyz = s1.weight[b] * s2.weight[e];
         for (int a = 0; a < 2; ++a, ++m) {
-          out.index[m] = static_cast<std::uint32_t>(base + sx * static_cast<std::size_t>(s[0].node[a]));
-          out.weight[m] = s[0].weight[a] * wyz;
+          out.index[m] = static_cast<std::uint32_t>(base + static_cast<std::size_t>(s0.node[a]));
+          out.weight[m] = s0.weight[a] * wyz;
         }
       }
-    return out;
   }
 
   /// gather() of two fields on the same nodes (the nodes and weights loaded once).

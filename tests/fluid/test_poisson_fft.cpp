@@ -105,6 +105,23 @@ TEST(PoissonFft, LinesAcrossXSolvedSideBySide) {
   check_inverse(Ends{{{N, D}, {P, P}, {P, P}}}, {9, 5, 7});   // along x: 35 lines, 16 at a time
 }
 
+// Lines along x with at most PoissonFft::kDenseLimit cells across y and z: the transverse
+// transforms are matrix products (the cosine transform along a y with zero gradient at both
+// ends folded by its mirror symmetry, for an even and an odd number of cells); wider cross
+// sections keep FFTW's transforms. Both invert the Laplacian.
+TEST(PoissonFft, DenseTransformsOnSmallCrossSectionsFftwOnWideOnes) {
+  EXPECT_TRUE(PoissonFft({60, 20, 5}, 0.002, Ends{{{N, N}, {N, N}, {P, P}}}).dense_transforms());
+  EXPECT_FALSE(PoissonFft({40, 36, 5}, 0.002, Ends{{{N, N}, {N, N}, {P, P}}}).dense_transforms());
+  EXPECT_FALSE(
+      PoissonFft({8, 20, 5}, 0.002, Ends{{{P, P}, {N, N}, {N, D}}}).dense_transforms());  // lines along y
+  check_inverse(Ends{{{N, N}, {N, N}, {P, P}}}, {40, 36, 5});                             // FFTW
+  check_inverse(Ends{{{N, N}, {N, N}, {P, P}}}, {33, 7, 4});  // folded cosines, odd
+  check_inverse(Ends{{{N, D}, {N, N}, {N, N}}}, {17, 8, 6});  // folded cosines, even; cosines in z
+  check_inverse(Ends{{{D, D}, {N, D}, {P, P}}}, {19, 9, 3});  // mixed ends across y: plain matrices
+  check_inverse(Ends{{{N, N}, {D, D}, {N, D}}}, {21, 6, 5});
+  check_inverse(Ends{{{N, N}, {P, P}, {P, P}}}, {22, 16, 1});  // one cell across z
+}
+
 // With every direction periodic there is no line to solve: the 3D transform does it all.
 TEST(PoissonFft, PeriodicEverywhere) {
   PoissonFft solver({6, 4, 5}, 0.002, Ends{{{P, P}, {P, P}, {P, P}}});
