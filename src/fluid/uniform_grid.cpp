@@ -64,7 +64,7 @@ double sequential_sum(std::size_t begin, std::size_t end, F&& f) {
 }
 
 /// The largest |v_i| of n values (exact in any order: four running maxima).
-inline double max_abs(const double* __restrict v, std::size_t n) {
+__attribute__((target_clones("avx2", "default"))) double max_abs(const double* __restrict v, std::size_t n) {
   double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
@@ -220,14 +220,31 @@ __attribute__((target_clones("avx2", "default"))) void operator_row_inner(
                                  wy_hi[i] * x_yhi[i] + wz[i] * x_zlo[i] + wz_hi[i] * x_zhi[i]);
 }
 
+/// alpha_i = max(1 - solid_i / V_cell, alpha_min) for n cells; returns how many were raised to
+/// alpha_min. Without a branch, so that it vectorises.
+__attribute__((target_clones("avx2", "default"))) long long void_fractions(const double* __restrict solid,
+                                                                           double cell_volume,
+                                                                           double alpha_min,
+                                                                           double* __restrict alpha,
+                                                                           std::size_t n) {
+  long long clamped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double value = 1.0 - solid[i] / cell_volume;
+    const bool low = value < alpha_min;
+    clamped += static_cast<long long>(low);
+    alpha[i] = low ? alpha_min : value;
+  }
+  return clamped;
+}
+
 /// One row of cells of the pressure equation's right-hand side (UniformGrid::advance):
 /// out_i = div(alpha u*)_i / h + (alpha_new_i - alpha_old_i) / dt, the divergence summed x, y, z,
 /// from each direction's lo faces of the row (a: alpha_f, s: u*) and the step to the hi faces.
-void divergence_row(double* __restrict out, const double* __restrict ax, const double* __restrict sx,
-                    const double* __restrict ay, const double* __restrict sy, std::size_t up_y,
-                    const double* __restrict az, const double* __restrict sz, std::size_t up_z,
-                    const double* __restrict alpha_new, const double* __restrict alpha_old, double inv_h,
-                    double inv_dt, int count) {
+__attribute__((target_clones("avx2", "default"))) void divergence_row(
+    double* __restrict out, const double* __restrict ax, const double* __restrict sx,
+    const double* __restrict ay, const double* __restrict sy, std::size_t up_y, const double* __restrict az,
+    const double* __restrict sz, std::size_t up_z, const double* __restrict alpha_new,
+    const double* __restrict alpha_old, double inv_h, double inv_dt, int count) {
   for (int i = 0; i < count; ++i) {
     double divergence = 0.0;
     divergence += ax[i + 1] * sx[i + 1] - ax[i] * sx[i];
@@ -240,9 +257,10 @@ void divergence_row(double* __restrict out, const double* __restrict ax, const d
 /// The corrector on a run of interior faces (UniformGrid::advance): grad p' = (p_above -
 /// p_below) / h, u = u* - c grad p' (c: the predictor's `correction`), and the stress force
 /// density div T - grad p' for the particles.
-void correct_faces(double* __restrict u, double* __restrict stress, const double* __restrict star,
-                   const double* __restrict correction, const double* __restrict viscous,
-                   const double* __restrict above, const double* __restrict below, double inv_h, int count) {
+__attribute__((target_clones("avx2", "default"))) void correct_faces(
+    double* __restrict u, double* __restrict stress, const double* __restrict star,
+    const double* __restrict correction, const double* __restrict viscous, const double* __restrict above,
+    const double* __restrict below, double inv_h, int count) {
   for (int m = 0; m < count; ++m) {
     const double g = (above[m] - below[m]) * inv_h;
     stress[m] = viscous[m] - g;
@@ -288,7 +306,9 @@ __attribute__((target_clones("avx2", "default"))) double block_dot(const double*
   return pairwise_total(sum);
 }
 /// d = z + ratio d.
-void cg_direction(double* __restrict d, const double* __restrict z, double ratio, std::size_t n) {
+__attribute__((target_clones("avx2", "default"))) void cg_direction(double* __restrict d,
+                                                                    const double* __restrict z, double ratio,
+                                                                    std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) d[i] = z[i] + ratio * d[i];
 }
 
@@ -456,19 +476,12 @@ class UniformGrid final : public FluidGrid {
         VolumeStencil& cached = volume_cache_[i];
         // A grain that has not moved (the frozen base) keeps its split.
         if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
-          cached = volume_stencil(particles[i]);
+          volume_stencil(particles[i], cached);
         for (int m = 0; m < 8; ++m) solid[cached.cell[m]] += cached.volume[m];
       }
     }
-    long long clamped = 0;
-    for (std::size_t i = 0; i < cells(); ++i) {
-      double alpha = 1.0 - solid[i] / (h_ * h_ * h_);
-      if (alpha < alpha_min) {
-        alpha = alpha_min;
-        ++clamped;
-      }
-      alpha_next_[i] = alpha;
-    }
+    const long long clamped =
+        void_fractions(solid.data(), h_ * h_ * h_, alpha_min, alpha_next_.data(), cells());
     if (!have_alpha_) accept_void_fraction();
     return clamped;
   }
@@ -1356,8 +1369,7 @@ class UniformGrid final : public FluidGrid {
   /// d alpha/dt stays the rate at which grains displace water) and exact for a sphere cut by the
   /// planes of one axis. Parts beyond a face of the box go to the cell beside it; parts beyond a
   /// face of a region grid inside the box are not in the fluid.
-  [[nodiscard]] VolumeStencil volume_stencil(const CoupledParticle& particle) const {
-    VolumeStencil out;
+  void volume_stencil(const CoupledParticle& particle, VolumeStencil& out) const {
     out.x = particle.x;
     out.diameter = particle.diameter;
     const double volume = sphere_volume(particle.diameter);
@@ -1383,15 +1395,18 @@ class UniformGrid final : public FluidGrid {
         }
       }
     }
+    const std::size_t nx = static_cast<std::size_t>(n_[0]), plane = nx * static_cast<std::size_t>(n_[1]);
     int m = 0;
     for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
+      for (int b = 0; b < 2; ++b) {
+        const double share_xy = share[0][a] * share[1][b];
+        const std::size_t row =
+            static_cast<std::size_t>(cell[0][a]) + nx * static_cast<std::size_t>(cell[1][b]);
         for (int e = 0; e < 2; ++e, ++m) {
-          const double w = share[0][a] * share[1][b] * share[2][e];
-          out.cell[m] = static_cast<std::uint32_t>(cell_index({cell[0][a], cell[1][b], cell[2][e]}));
-          out.volume[m] = w * volume;  // +0 where the sphere does not reach: the sum is unchanged
+          out.cell[m] = static_cast<std::uint32_t>(row + plane * static_cast<std::size_t>(cell[2][e]));
+          out.volume[m] = share_xy * share[2][e] * volume;  // +0 where the sphere does not reach
         }
-    return out;
+      }
   }
 
   /// The nodes of component c from the per-direction stencils, into `out`.
