@@ -28,6 +28,21 @@
 namespace talus {
 namespace {
 
+/// f_i += add_i for i < n, two particles (six values) at a time so that the loop vectorises.
+__attribute__((target_clones("avx2", "default"))) void add_forces(Vec3* __restrict f,
+                                                                  const Vec3* __restrict add, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    f[i].x += add[i].x;
+    f[i].y += add[i].y;
+    f[i].z += add[i].z;
+    f[i + 1].x += add[i + 1].x;
+    f[i + 1].y += add[i + 1].y;
+    f[i + 1].z += add[i + 1].z;
+  }
+  if (i < n) f[i] += add[i];
+}
+
 class FixFluidCouple : public Fix {
  public:
   explicit FixFluidCouple(FixContext& c) : Fix(c.id, c.group, c.group_bit), in_(c.interpreter) {
@@ -111,10 +126,8 @@ class FixFluidCouple : public Fix {
     }
     ParticleStore& p = sim.particles;
     const std::size_t n = std::min(p.size(), force_.size());
-    if (group_bit() == 1u) {  // group all (bit 0): every particle, no test (the loop vectorises)
-      Vec3* __restrict f = p.f.data();
-      const Vec3* __restrict add = force_.data();
-      for (std::size_t i = 0; i < n; ++i) f[i] += add[i];
+    if (group_bit() == 1u) {  // group all (bit 0): every particle, no test
+      add_forces(p.f.data(), force_.data(), n);
       return;
     }
     for (std::size_t i = 0; i < n; ++i)
@@ -254,9 +267,11 @@ class FixFluidCouple : public Fix {
     // (until then it would be `particles` again).
     bool split = false;
     for (const std::size_t i : id_order_) {
-      if (!(p.mask[i] & group_bit()) || !fluid.overlaps(p.x[i], p.radius[i])) continue;
+      if (!(p.mask[i] & group_bit())) continue;
+      const bool inside = fluid.contains(p.x[i]);  // (then it overlaps too)
+      if (!inside && !fluid.overlaps(p.x[i], p.radius[i])) continue;
       const CoupledParticle particle{p.x[i], p.v[i], 2.0 * p.radius[i]};
-      if (!fluid.contains(p.x[i])) {
+      if (!inside) {
         if (!split) volumes = particles;
         split = true;
         volumes.push_back(particle);
@@ -307,13 +322,24 @@ class FixFluidCouple : public Fix {
       force_[members[k]] = force;
       drag_on_particles_ += drag;
       total_on_particles_ += force;
-      if (!std::isfinite(force.x) || !std::isfinite(force.y) || !std::isfinite(force.z))
-        throw ScriptError("fix fluid/couple: the fluid force on particle " +
-                          std::to_string(p.id[members[k]]) + " is not finite at step " +
-                          std::to_string(sim.step));
     }
-    owner_index_ = p.id;
-    group_ids(p, owner_);
+    // A force that is not finite makes the sums infinite or NaN (inf - inf is NaN): only then
+    // are the forces searched for the first such particle.
+    const auto finite = [](const Vec3& f) {
+      return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+    };
+    if (!finite(drag_on_particles_) || !finite(total_on_particles_))
+      for (std::size_t k = 0; k < particles.size(); ++k)
+        if (!finite(force_[members[k]]))
+          throw ScriptError("fix fluid/couple: the fluid force on particle " +
+                            std::to_string(p.id[members[k]]) + " is not finite at step " +
+                            std::to_string(sim.step));
+    // The particles the forces are for (within a run the group does not change: only the ids,
+    // when particles are lost).
+    if (!advance || owner_index_ != p.id) {
+      owner_index_ = p.id;
+      group_ids(p, owner_);
+    }
   }
 
   /// beta_ of every coupled particle from the fluid at it (at_), the law over the whole set.

@@ -143,6 +143,18 @@ void transpose(const double* __restrict in, std::size_t columns, std::size_t row
     for (std::size_t c = 0; c < columns; ++c) out[c * rows + r] = in[r * columns + c];
 }
 
+/// sum = a + b and difference = a - b, n values.
+__attribute__((target_clones("avx2", "default"))) void sum_and_difference(const double* __restrict a,
+                                                                          const double* __restrict b,
+                                                                          double* __restrict sum,
+                                                                          double* __restrict difference,
+                                                                          std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    sum[i] = a[i] + b[i];
+    difference[i] = a[i] - b[i];
+  }
+}
+
 /// out[(o m + p) S + i] = sum_q matrix[p][q] in[(o m + q) S + i] for o < outer, p < m, i < S:
 /// the m x m matrix applied along a direction of stride S, `outer` blocks of m S values.
 void apply_along(const double* matrix, std::size_t m, std::size_t stride, std::size_t outer, const double* in,
@@ -180,8 +192,17 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
       dense_backward_[static_cast<std::size_t>(t)] = transform_matrix(cells[t + 1], axis.backward);
     }
     dense_work_.assign(size_, 0.0);
-    if (ends[1][0] == PressureEnd::ZeroGradient && ends[1][1] == PressureEnd::ZeroGradient)
-      make_cosine_fold(cells[1]);
+    // Folded by the rows' mirror symmetry: the cosines between two zero-gradient ends, and the
+    // periodic transforms (the other end pairs keep their plain matrices).
+    for (int t = 0; t < 2; ++t) {
+      const auto& end = ends[static_cast<std::size_t>(t + 1)];
+      const bool cosine = end[0] == PressureEnd::ZeroGradient && end[1] == PressureEnd::ZeroGradient;
+      if (cosine || end[0] == PressureEnd::Periodic)
+        folded_[static_cast<std::size_t>(t)] = folded_transform(cells[t + 1], !cosine);
+    }
+    // Forward: n rows of a direction's stride (at most the whole field); backward: two rows.
+    const std::size_t plane = static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]);
+    fold_work_.assign(std::max(size_, 2 * plane), 0.0);
   }
   if (!dense_transforms()) {
     const std::lock_guard lock(planner_mutex());
@@ -294,79 +315,123 @@ void PoissonFft::solve(const std::vector<double>& in, std::vector<double>& out, 
   out.assign(data, data + size_);
 }
 
-void PoissonFft::make_cosine_fold(int n) {
-  const auto size = static_cast<std::size_t>(n);
-  const std::size_t half = size / 2, upper = (size + 1) / 2;  // mirrored pairs; with the middle row
-  const double pi = std::numbers::pi;
-  auto cosine = [&](std::size_t k, std::size_t j) {
-    return std::cos(pi * static_cast<double>(k) * (static_cast<double>(j) + 0.5) / static_cast<double>(n));
-  };
-  // Forward (REDFT10): Y_k = 2 sum_j X_j cos(pi k (j + 1/2) / n); row k over j < upper.
-  fold_forward_.assign(size * upper, 0.0);
-  for (std::size_t k = 0; k < size; ++k)
-    for (std::size_t j = 0; j < upper; ++j) fold_forward_[k * upper + j] = 2.0 * cosine(k, j);
-  // Backward (REDFT01): Y_j = X_0 + 2 sum_{k >= 1} X_k cos(pi k (j + 1/2) / n), for j < upper,
-  // split into the even and the odd k.
-  fold_backward_even_.assign(upper * upper, 0.0);
-  fold_backward_odd_.assign(upper * half, 0.0);
-  for (std::size_t j = 0; j < upper; ++j) {
-    for (std::size_t k = 0; k < size; k += 2)
-      fold_backward_even_[j * upper + k / 2] = k == 0 ? 1.0 : 2.0 * cosine(k, j);
-    for (std::size_t k = 1; k < size; k += 2) fold_backward_odd_[j * half + k / 2] = 2.0 * cosine(k, j);
-  }
-  fold_work_.assign(size * static_cast<std::size_t>(cells_[0]), 0.0);
-}
-
-void PoissonFft::cosine_forward(const double* in, double* out) {
-  const auto nx = static_cast<std::size_t>(cells_[0]), n = static_cast<std::size_t>(cells_[1]),
-             nz = static_cast<std::size_t>(cells_[2]);
-  const std::size_t half = n / 2, upper = (n + 1) / 2;
-  double* __restrict sums = fold_work_.data();         // rows j < upper: X_j + X_{n-1-j}
-  double* __restrict differences = sums + upper * nx;  // rows j < half: X_j - X_{n-1-j}
-  for (std::size_t z = 0; z < nz; ++z) {
-    const double* __restrict plane = in + z * n * nx;
-    for (std::size_t j = 0; j < half; ++j) {
-      const double* __restrict low = plane + j * nx;
-      const double* __restrict high = plane + (n - 1 - j) * nx;
-      for (std::size_t i = 0; i < nx; ++i) {
-        sums[j * nx + i] = low[i] + high[i];
-        differences[j * nx + i] = low[i] - high[i];
-      }
-    }
-    if (upper > half) std::copy_n(plane + half * nx, nx, sums + half * nx);  // the middle row
-    // cos(pi k (n - 1 - j + 1/2) / n) = (-1)^k cos(pi k (j + 1/2) / n): even k take the sums,
-    // odd k the differences (and nothing of the middle row, whose cosine is zero).
+PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodic) {
+  FoldedTransform t;
+  const auto n = static_cast<std::size_t>(cells);
+  const double pi = std::numbers::pi, count = static_cast<double>(cells);
+  t.n = n;
+  if (!periodic) {
+    // Cosines (REDFT10 forward, REDFT01 backward): row j mirrors onto n - 1 - j, and
+    // cos(pi k (n - 1 - j + 1/2) / n) = (-1)^k cos(pi k (j + 1/2) / n).
+    auto cosine = [&](std::size_t k, std::size_t j) {
+      return std::cos(pi * static_cast<double>(k) * (static_cast<double>(j) + 0.5) / count);
+    };
+    for (std::size_t j = 0; j < n / 2; ++j) t.pairs.push_back({j, n - 1 - j});
+    if (n % 2 == 1) t.singles.push_back(n / 2);
+    // Forward: Y_k = 2 sum_j X_j cos(...): even k from the sums (the middle row with them), odd
+    // k from the differences (the middle row's cosine is zero).
     for (std::size_t k = 0; k < n; ++k) {
-      const bool even = k % 2 == 0;
-      combine_rows(fold_forward_.data() + k * upper, even ? upper : half, even ? sums : differences, nx,
-                   out + (z * n + k) * nx, nx);
+      FoldedTransform::Output out{k, k % 2 == 1, {}};
+      for (std::size_t j = 0; j < n / 2; ++j) out.coefficients.push_back(2.0 * cosine(k, j));
+      if (k % 2 == 0 && n % 2 == 1) out.coefficients.push_back(2.0 * cosine(k, n / 2));
+      t.outputs.push_back(std::move(out));
     }
+    // Backward: Y_j = X_0 + 2 sum_{k >= 1} X_k cos(...) = E_j + O_j over the even and the odd k,
+    // and Y_{n-1-j} = E_j - O_j.
+    t.even = {0, 2, (n + 1) / 2};
+    t.odd = {1, 2, n / 2};
+    for (std::size_t j = 0; j < (n + 1) / 2; ++j) {
+      FoldedTransform::Slot slot{j, j < n / 2 ? n - 1 - j : j, {}, {}};
+      for (std::size_t k = 0; k < n; k += 2) slot.even.push_back(k == 0 ? 1.0 : 2.0 * cosine(k, j));
+      if (j < n / 2)
+        for (std::size_t k = 1; k < n; k += 2) slot.odd.push_back(2.0 * cosine(k, j));
+      t.slots.push_back(std::move(slot));
+    }
+    return t;
+  }
+  // Periodic (R2HC forward, HC2R backward; FFTW's half-complex order: r_0 ... r_{n/2}, then
+  // i_k at n - k): row j mirrors onto n - j, with cos(2 pi j k / n) even and sin odd in j.
+  const std::size_t m = (n - 1) / 2;  // mirrored pairs j = 1 .. m
+  const bool even_count = n % 2 == 0;
+  auto angle = [&](std::size_t j, std::size_t k) {
+    return 2.0 * pi * static_cast<double>(j) * static_cast<double>(k) / count;
+  };
+  for (std::size_t j = 1; j <= m; ++j) t.pairs.push_back({j, n - j});
+  t.singles.push_back(0);
+  if (even_count) t.singles.push_back(n / 2);
+  // Forward: r_k = sum_j X_j cos(2 pi j k / n) (k <= n/2) from the sums (pairs, then X_0 and
+  // X_{n/2}); i_k = -sum_j X_j sin(2 pi j k / n) (at n - k) from the differences.
+  for (std::size_t k = 0; k <= n / 2; ++k) {
+    FoldedTransform::Output out{k, false, {}};
+    for (std::size_t j = 1; j <= m; ++j) out.coefficients.push_back(std::cos(angle(j, k)));
+    out.coefficients.push_back(1.0);
+    if (even_count) out.coefficients.push_back(k % 2 == 0 ? 1.0 : -1.0);
+    t.outputs.push_back(std::move(out));
+  }
+  for (std::size_t k = 1; k <= m; ++k) {
+    FoldedTransform::Output out{n - k, true, {}};
+    for (std::size_t j = 1; j <= m; ++j) out.coefficients.push_back(-std::sin(angle(j, k)));
+    t.outputs.push_back(std::move(out));
+  }
+  // Backward: X_j = r_0 + 2 sum_{k=1}^{m} (r_k cos - i_k sin) + [n even] (-1)^j r_{n/2}
+  // = E_j + O_j, X_{n-j} = E_j - O_j; E over rows 0 .. n/2, O over rows n - m .. n - 1
+  // (row n - m + q holds i_{m-q}).
+  t.even = {0, 1, n / 2 + 1};
+  t.odd = {n - m, 1, m};
+  for (std::size_t j = 0; j <= n / 2; ++j) {
+    const bool pair = j >= 1 && j <= m;
+    FoldedTransform::Slot slot{j, pair ? n - j : j, {}, {}};
+    slot.even.push_back(1.0);
+    for (std::size_t k = 1; k <= n / 2; ++k)
+      slot.even.push_back(even_count && k == n / 2 ? (j % 2 == 0 ? 1.0 : -1.0) : 2.0 * std::cos(angle(j, k)));
+    if (pair)
+      for (std::size_t q = 0; q < m; ++q) slot.odd.push_back(-2.0 * std::sin(angle(j, m - q)));
+    t.slots.push_back(std::move(slot));
+  }
+  return t;
+}
+
+void PoissonFft::fold_forward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+                              std::size_t outer) {
+  const std::size_t n = t.n, pairs = t.pairs.size();
+  // The folded rows: sums of the pairs, then the single rows; then the differences.
+  double* __restrict sums = fold_work_.data();
+  double* __restrict differences = sums + (pairs + t.singles.size()) * stride;
+  for (std::size_t o = 0; o < outer; ++o) {
+    const double* block = in + o * n * stride;
+    for (std::size_t p = 0; p < pairs; ++p) {
+      const double* __restrict low = block + t.pairs[p][0] * stride;
+      const double* __restrict high = block + t.pairs[p][1] * stride;
+      sum_and_difference(low, high, sums + p * stride, differences + p * stride, stride);
+    }
+    for (std::size_t q = 0; q < t.singles.size(); ++q)
+      std::copy_n(block + t.singles[q] * stride, stride, sums + (pairs + q) * stride);
+    for (const auto& output : t.outputs)
+      combine_rows(output.coefficients.data(), output.coefficients.size(),
+                   output.from_differences ? differences : sums, stride, out + (o * n + output.row) * stride,
+                   stride);
   }
 }
 
-void PoissonFft::cosine_backward(const double* in, double* out) {
-  const auto nx = static_cast<std::size_t>(cells_[0]), n = static_cast<std::size_t>(cells_[1]),
-             nz = static_cast<std::size_t>(cells_[2]);
-  const std::size_t half = n / 2, upper = (n + 1) / 2;
+void PoissonFft::fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+                               std::size_t outer) {
+  const std::size_t n = t.n;
   double* __restrict even = fold_work_.data();
-  double* __restrict odd = even + nx;
-  for (std::size_t z = 0; z < nz; ++z) {
-    const double* plane = in + z * n * nx;
-    double* target = out + z * n * nx;
-    // Y_j = E_j + O_j and Y_{n-1-j} = E_j - O_j, E and O the sums over the even and odd k.
-    for (std::size_t j = 0; j < upper; ++j) {
-      combine_rows(fold_backward_even_.data() + j * upper, upper, plane, 2 * nx, even, nx);
-      double* __restrict low = target + j * nx;
-      if (j == n - 1 - j) {  // the middle row: the odd cosines are zero
-        std::copy_n(even, nx, low);
+  double* __restrict odd = even + stride;
+  for (std::size_t o = 0; o < outer; ++o) {
+    const double* block = in + o * n * stride;
+    double* target = out + o * n * stride;
+    for (const auto& slot : t.slots) {
+      combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
+                   even, stride);
+      double* __restrict low = target + slot.low * stride;
+      if (slot.odd.empty()) {  // a row that mirrors onto itself
+        std::copy_n(even, stride, low);
         continue;
       }
-      combine_rows(fold_backward_odd_.data() + j * half, half, plane + nx, 2 * nx, odd, nx);
-      double* __restrict high = target + (n - 1 - j) * nx;
-      for (std::size_t i = 0; i < nx; ++i) {
-        low[i] = even[i] + odd[i];
-        high[i] = even[i] - odd[i];
-      }
+      combine_rows(slot.odd.data(), slot.odd.size(), block + t.odd.first * stride, t.odd.step * stride, odd,
+                   stride);
+      sum_and_difference(even, odd, low, target + slot.high * stride, stride);
     }
   }
 }
@@ -374,14 +439,19 @@ void PoissonFft::cosine_backward(const double* in, double* out) {
 void PoissonFft::dense_transform(bool forward, double* data) {
   const auto nx = static_cast<std::size_t>(cells_[0]), ny = static_cast<std::size_t>(cells_[1]),
              nz = static_cast<std::size_t>(cells_[2]);
-  const auto& matrices = forward ? dense_forward_ : dense_backward_;
-  if (fold_forward_.empty())
-    apply_along(matrices[0].data(), ny, nx, nz, data, dense_work_.data());
-  else if (forward)
-    cosine_forward(data, dense_work_.data());
-  else
-    cosine_backward(data, dense_work_.data());
-  apply_along(matrices[1].data(), nz, nx * ny, 1, dense_work_.data(), data);
+  const std::array<std::size_t, 2> stride{nx, nx * ny}, outer{nz, 1}, size{ny, nz};
+  // y from data into the work buffer, z back.
+  for (std::size_t t = 0; t < 2; ++t) {
+    const double* in = t == 0 ? data : dense_work_.data();
+    double* out = t == 0 ? dense_work_.data() : data;
+    if (folded_[t].n == 0)
+      apply_along((forward ? dense_forward_ : dense_backward_)[t].data(), size[t], stride[t], outer[t], in,
+                  out);
+    else if (forward)
+      fold_forward(folded_[t], in, out, stride[t], outer[t]);
+    else
+      fold_backward(folded_[t], in, out, stride[t], outer[t]);
+  }
 }
 
 void PoissonFft::solve_buffer(double divisor) {

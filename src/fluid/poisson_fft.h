@@ -94,15 +94,38 @@ class PoissonFft {
   std::vector<double> dense_work_;
   /// The forward or backward transforms along y then z of `data` (the result back in data).
   void dense_transform(bool forward, double* data);
-  // Along a y with zero gradient at both ends (cosine transforms), the mirror symmetry of the
-  // cosines halves the products: the forward transform takes the sums and differences of
-  // mirrored rows, the backward one makes mirrored rows from the sums over even and odd modes.
-  std::vector<double> fold_forward_;                            ///< [k][j < (n+1)/2]
-  std::vector<double> fold_backward_even_, fold_backward_odd_;  ///< [j < (n+1)/2][even or odd k]
-  std::vector<double> fold_work_;                               ///< folded rows of one z plane
-  void make_cosine_fold(int n);
-  void cosine_forward(const double* in, double* out);
-  void cosine_backward(const double* in, double* out);
+  /// A transform along one direction by matrix products folded by the mirror symmetry of its
+  /// rows: the cosine transforms between two zero-gradient ends (row j mirrors onto n - 1 - j)
+  /// and the periodic ones (onto n - j). Forward, the sums and differences of mirrored rows go
+  /// in (each output row takes one kind, half the products); backward, mirrored output rows
+  /// come out as E + O and E - O of two half sums over the input rows.
+  struct FoldedTransform {
+    std::size_t n = 0;                              ///< rows along the direction; 0: not folded
+    std::vector<std::array<std::size_t, 2>> pairs;  ///< mirrored input rows (forward)
+    std::vector<std::size_t> singles;               ///< rows that mirror onto themselves
+    struct Output {                                 ///< a forward output row
+      std::size_t row;
+      bool from_differences;  ///< from the differences, else from the sums (pairs, then singles)
+      std::vector<double> coefficients;
+    };
+    std::vector<Output> outputs;
+    struct Rows {  ///< input rows first, first + step, ... (count of them), backward
+      std::size_t first = 0, step = 1, count = 0;
+    };
+    Rows even, odd;  ///< the rows the two half sums run over
+    struct Slot {    ///< backward: output rows low = E + O and high = E - O (one row: E)
+      std::size_t low, high;
+      std::vector<double> even, odd;  ///< coefficients over the `even` and `odd` rows
+    };
+    std::vector<Slot> slots;
+  };
+  static FoldedTransform folded_transform(int cells, bool periodic);
+  std::array<FoldedTransform, 2> folded_;  ///< y and z
+  std::vector<double> fold_work_;          ///< folded rows
+  void fold_forward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+                    std::size_t outer);
+  void fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+                     std::size_t outer);
 };
 
 }  // namespace talus

@@ -107,7 +107,8 @@ TEST(PoissonFft, LinesAcrossXSolvedSideBySide) {
 
 // Lines along x with at most PoissonFft::kDenseLimit cells across y and z: the transverse
 // transforms are matrix products (the cosine transform along a y with zero gradient at both
-// ends folded by its mirror symmetry, for an even and an odd number of cells); wider cross
+// ends and the periodic transforms folded by their mirror symmetry, for even and odd numbers of
+// cells); wider cross
 // sections keep FFTW's transforms. Both invert the Laplacian.
 TEST(PoissonFft, DenseTransformsOnSmallCrossSectionsFftwOnWideOnes) {
   EXPECT_TRUE(PoissonFft({60, 20, 5}, 0.002, Ends{{{N, N}, {N, N}, {P, P}}}).dense_transforms());
@@ -120,6 +121,8 @@ TEST(PoissonFft, DenseTransformsOnSmallCrossSectionsFftwOnWideOnes) {
   check_inverse(Ends{{{D, D}, {N, D}, {P, P}}}, {19, 9, 3});  // mixed ends across y: plain matrices
   check_inverse(Ends{{{N, N}, {D, D}, {N, D}}}, {21, 6, 5});
   check_inverse(Ends{{{N, N}, {P, P}, {P, P}}}, {22, 16, 1});  // one cell across z
+  check_inverse(Ends{{{N, D}, {N, N}, {P, P}}}, {10, 3, 2});   // the smallest folds
+  check_inverse(Ends{{{D, N}, {N, N}, {P, P}}}, {7, 1, 3});
 }
 
 // With every direction periodic there is no line to solve: the 3D transform does it all.

@@ -197,6 +197,25 @@ TEST(UniformGrid, VoidFractionOfAKnownPacking) {
   EXPECT_NEAR(solid / volume, 1.0, 1e-12);
 }
 
+// alpha_min: the bed's cells (0.45) are raised to 0.5 and counted; the others keep their value.
+TEST(UniformGrid, VoidFractionBelowAlphaMinIsRaisedAndCounted) {
+  Bed bed;
+  ScriptRunner runner;
+  const std::string output = runner.run(bed.script("A", "difelice alpha_min 0.5", 0.005, 10));
+  const FluidSnapshot s = snapshot_of(runner);
+  long long raised = 0;
+  for (double alpha : s.void_fraction) {
+    EXPECT_GE(alpha, 0.5);
+    raised += alpha == 0.5 ? 1 : 0;
+  }
+  for (int k = 4; k <= 7; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) EXPECT_EQ(s.void_fraction[cell_at(s, i, j, k)], 0.5) << k;
+  for (int k : {0, 1, 10, 11}) EXPECT_EQ(s.void_fraction[cell_at(s, 0, 0, k)], 1.0) << k;
+  EXPECT_GE(raised, 16);
+  EXPECT_THAT(output, HasSubstr("cells clamped to alpha_min 0.5: at most " + std::to_string(raised) + ";"));
+}
+
 // `void_fraction centre`: a particle at a cell centre takes V / V_cell from that cell alone.
 TEST(UniformGrid, CentreVoidFractionPutsTheVolumeInOneCell) {
   ScriptRunner runner;
