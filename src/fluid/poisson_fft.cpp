@@ -155,6 +155,16 @@ __attribute__((target_clones("avx2", "default"))) void sum_and_difference(const 
   }
 }
 
+/// (a, b) = (a + b, a - b), n values in place.
+__attribute__((target_clones("avx2", "default"))) void fold_rows(double* __restrict a, double* __restrict b,
+                                                                std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double sum = a[i] + b[i], difference = a[i] - b[i];
+    a[i] = sum;
+    b[i] = difference;
+  }
+}
+
 /// out[(o m + p) S + i] = sum_q matrix[p][q] in[(o m + q) S + i] for o < outer, p < m, i < S:
 /// the m x m matrix applied along a direction of stride S, `outer` blocks of m S values.
 void apply_along(const double* matrix, std::size_t m, std::size_t stride, std::size_t outer, const double* in,
@@ -200,9 +210,8 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
       if (cosine || end[0] == PressureEnd::Periodic)
         folded_[static_cast<std::size_t>(t)] = folded_transform(cells[t + 1], !cosine);
     }
-    // Forward: n rows of a direction's stride (at most the whole field); backward: two rows.
-    const std::size_t plane = static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]);
-    fold_work_.assign(std::max(size_, 2 * plane), 0.0);
+    // Two rows of a direction's stride for the backward folds.
+    fold_work_.assign(2 * static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]), 0.0);
   }
   if (!dense_transforms()) {
     const std::lock_guard lock(planner_mutex());
@@ -326,14 +335,17 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
     auto cosine = [&](std::size_t k, std::size_t j) {
       return std::cos(pi * static_cast<double>(k) * (static_cast<double>(j) + 0.5) / count);
     };
+    const std::size_t upper = (n + 1) / 2;
     for (std::size_t j = 0; j < n / 2; ++j) t.pairs.push_back({j, n - 1 - j});
-    if (n % 2 == 1) t.singles.push_back(n / 2);
-    // Forward: Y_k = 2 sum_j X_j cos(...): even k from the sums (the middle row with them), odd
-    // k from the differences (the middle row's cosine is zero).
+    // Forward: Y_k = 2 sum_j X_j cos(...). Folded in place, rows j < upper hold the sums (and
+    // the middle row), row r >= upper the difference of the pair j = n - 1 - r: even k from
+    // the first, odd k from the second (the middle row's cosine is zero).
     for (std::size_t k = 0; k < n; ++k) {
-      FoldedTransform::Output out{k, k % 2 == 1, {}};
-      for (std::size_t j = 0; j < n / 2; ++j) out.coefficients.push_back(2.0 * cosine(k, j));
-      if (k % 2 == 0 && n % 2 == 1) out.coefficients.push_back(2.0 * cosine(k, n / 2));
+      FoldedTransform::Output out{k, k % 2 == 0 ? 0 : upper, {}};
+      if (k % 2 == 0)
+        for (std::size_t j = 0; j < upper; ++j) out.coefficients.push_back(2.0 * cosine(k, j));
+      else
+        for (std::size_t r = upper; r < n; ++r) out.coefficients.push_back(2.0 * cosine(k, n - 1 - r));
       t.outputs.push_back(std::move(out));
     }
     // Backward: Y_j = X_0 + 2 sum_{k >= 1} X_k cos(...) = E_j + O_j over the even and the odd k,
@@ -357,20 +369,19 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
     return 2.0 * pi * static_cast<double>(j) * static_cast<double>(k) / count;
   };
   for (std::size_t j = 1; j <= m; ++j) t.pairs.push_back({j, n - j});
-  t.singles.push_back(0);
-  if (even_count) t.singles.push_back(n / 2);
-  // Forward: r_k = sum_j X_j cos(2 pi j k / n) (k <= n/2) from the sums (pairs, then X_0 and
-  // X_{n/2}); i_k = -sum_j X_j sin(2 pi j k / n) (at n - k) from the differences.
+  // Forward: folded in place, rows 0 .. n/2 hold X_0, the sums and X_{n/2}, row r > n/2 the
+  // difference of the pair j = n - r. r_k = sum_j X_j cos(2 pi j k / n) (k <= n/2) from the
+  // first; i_k = -sum_j X_j sin(2 pi j k / n) (written at n - k) from the second.
+  const std::size_t sums = n / 2 + 1;
   for (std::size_t k = 0; k <= n / 2; ++k) {
-    FoldedTransform::Output out{k, false, {}};
+    FoldedTransform::Output out{k, 0, {1.0}};
     for (std::size_t j = 1; j <= m; ++j) out.coefficients.push_back(std::cos(angle(j, k)));
-    out.coefficients.push_back(1.0);
     if (even_count) out.coefficients.push_back(k % 2 == 0 ? 1.0 : -1.0);
     t.outputs.push_back(std::move(out));
   }
   for (std::size_t k = 1; k <= m; ++k) {
-    FoldedTransform::Output out{n - k, true, {}};
-    for (std::size_t j = 1; j <= m; ++j) out.coefficients.push_back(-std::sin(angle(j, k)));
+    FoldedTransform::Output out{n - k, sums, {}};
+    for (std::size_t r = sums; r < n; ++r) out.coefficients.push_back(-std::sin(angle(n - r, k)));
     t.outputs.push_back(std::move(out));
   }
   // Backward: X_j = r_0 + 2 sum_{k=1}^{m} (r_k cos - i_k sin) + [n even] (-1)^j r_{n/2}
@@ -391,25 +402,16 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
   return t;
 }
 
-void PoissonFft::fold_forward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+void PoissonFft::fold_forward(const FoldedTransform& t, double* in, double* out, std::size_t stride,
                               std::size_t outer) {
-  const std::size_t n = t.n, pairs = t.pairs.size();
-  // The folded rows: sums of the pairs, then the single rows; then the differences.
-  double* __restrict sums = fold_work_.data();
-  double* __restrict differences = sums + (pairs + t.singles.size()) * stride;
+  const std::size_t n = t.n;
   for (std::size_t o = 0; o < outer; ++o) {
-    const double* block = in + o * n * stride;
-    for (std::size_t p = 0; p < pairs; ++p) {
-      const double* __restrict low = block + t.pairs[p][0] * stride;
-      const double* __restrict high = block + t.pairs[p][1] * stride;
-      sum_and_difference(low, high, sums + p * stride, differences + p * stride, stride);
-    }
-    for (std::size_t q = 0; q < t.singles.size(); ++q)
-      std::copy_n(block + t.singles[q] * stride, stride, sums + (pairs + q) * stride);
+    double* block = in + o * n * stride;
+    // In place: the low row of each pair becomes the sum, the high row the difference.
+    for (const auto& pair : t.pairs) fold_rows(block + pair[0] * stride, block + pair[1] * stride, stride);
     for (const auto& output : t.outputs)
-      combine_rows(output.coefficients.data(), output.coefficients.size(),
-                   output.from_differences ? differences : sums, stride, out + (o * n + output.row) * stride,
-                   stride);
+      combine_rows(output.coefficients.data(), output.coefficients.size(), block + output.first * stride, stride,
+                   out + (o * n + output.row) * stride, stride);
   }
 }
 
@@ -422,13 +424,14 @@ void PoissonFft::fold_backward(const FoldedTransform& t, const double* in, doubl
     const double* block = in + o * n * stride;
     double* target = out + o * n * stride;
     for (const auto& slot : t.slots) {
-      combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
-                   even, stride);
       double* __restrict low = target + slot.low * stride;
       if (slot.odd.empty()) {  // a row that mirrors onto itself
-        std::copy_n(even, stride, low);
+        combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride, low,
+                     stride);
         continue;
       }
+      combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
+                   even, stride);
       combine_rows(slot.odd.data(), slot.odd.size(), block + t.odd.first * stride, t.odd.step * stride, odd,
                    stride);
       sum_and_difference(even, odd, low, target + slot.high * stride, stride);
@@ -440,9 +443,9 @@ void PoissonFft::dense_transform(bool forward, double* data) {
   const auto nx = static_cast<std::size_t>(cells_[0]), ny = static_cast<std::size_t>(cells_[1]),
              nz = static_cast<std::size_t>(cells_[2]);
   const std::array<std::size_t, 2> stride{nx, nx * ny}, outer{nz, 1}, size{ny, nz};
-  // y from data into the work buffer, z back.
+  // y from data into the work buffer, z back (a forward fold uses up its input).
   for (std::size_t t = 0; t < 2; ++t) {
-    const double* in = t == 0 ? data : dense_work_.data();
+    double* in = t == 0 ? data : dense_work_.data();
     double* out = t == 0 ? dense_work_.data() : data;
     if (folded_[t].n == 0)
       apply_along((forward ? dense_forward_ : dense_backward_)[t].data(), size[t], stride[t], outer[t], in,

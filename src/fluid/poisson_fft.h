@@ -97,15 +97,14 @@ class PoissonFft {
   /// A transform along one direction by matrix products folded by the mirror symmetry of its
   /// rows: the cosine transforms between two zero-gradient ends (row j mirrors onto n - 1 - j)
   /// and the periodic ones (onto n - j). Forward, the sums and differences of mirrored rows go
-  /// in (each output row takes one kind, half the products); backward, mirrored output rows
+  /// in (each output row takes one kind, half the products; the input is folded in place);
+  /// backward, mirrored output rows
   /// come out as E + O and E - O of two half sums over the input rows.
   struct FoldedTransform {
     std::size_t n = 0;                              ///< rows along the direction; 0: not folded
     std::vector<std::array<std::size_t, 2>> pairs;  ///< mirrored input rows (forward)
-    std::vector<std::size_t> singles;               ///< rows that mirror onto themselves
-    struct Output {                                 ///< a forward output row
-      std::size_t row;
-      bool from_differences;  ///< from the differences, else from the sums (pairs, then singles)
+    struct Output {  ///< a forward output row, from the folded rows first, first + 1, ...
+      std::size_t row, first;
       std::vector<double> coefficients;
     };
     std::vector<Output> outputs;
@@ -121,9 +120,9 @@ class PoissonFft {
   };
   static FoldedTransform folded_transform(int cells, bool periodic);
   std::array<FoldedTransform, 2> folded_;  ///< y and z
-  std::vector<double> fold_work_;          ///< folded rows
-  void fold_forward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
-                    std::size_t outer);
+  std::vector<double> fold_work_;          ///< two rows for the backward folds
+  /// Forward: `in` is folded in place (its rows are sums and differences afterwards).
+  void fold_forward(const FoldedTransform& t, double* in, double* out, std::size_t stride, std::size_t outer);
   void fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
                      std::size_t outer);
 };
