@@ -239,7 +239,7 @@ class FixFluidCouple : public Fix {
   }
 
   /// Steps 1 to 4 of the header (step 3 only when `advance`).
-  void couple(Simulation& sim, bool advance) {
+  __attribute__((target_clones("avx2", "default"))) void couple(Simulation& sim, bool advance) {
     FluidGrid& fluid = *sim.fluid;
     const FluidSettings& settings = fluid.settings();
     ParticleStore& p = sim.particles;
@@ -343,7 +343,8 @@ class FixFluidCouple : public Fix {
   }
 
   /// beta_ of every coupled particle from the fluid at it (at_), the law over the whole set.
-  void set_drag_coefficients(const FluidSettings& settings) {
+  __attribute__((target_clones("avx2", "default"))) void set_drag_coefficients(
+      const FluidSettings& settings) {
     const std::size_t count = particles_.size();
     diameter_.resize(count);
     alpha_.resize(count);

@@ -157,7 +157,7 @@ __attribute__((target_clones("avx2", "default"))) void sum_and_difference(const 
 
 /// (a, b) = (a + b, a - b), n values in place.
 __attribute__((target_clones("avx2", "default"))) void fold_rows(double* __restrict a, double* __restrict b,
-                                                                std::size_t n) {
+                                                                 std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const double sum = a[i] + b[i], difference = a[i] - b[i];
     a[i] = sum;
@@ -410,8 +410,8 @@ void PoissonFft::fold_forward(const FoldedTransform& t, double* in, double* out,
     // In place: the low row of each pair becomes the sum, the high row the difference.
     for (const auto& pair : t.pairs) fold_rows(block + pair[0] * stride, block + pair[1] * stride, stride);
     for (const auto& output : t.outputs)
-      combine_rows(output.coefficients.data(), output.coefficients.size(), block + output.first * stride, stride,
-                   out + (o * n + output.row) * stride, stride);
+      combine_rows(output.coefficients.data(), output.coefficients.size(), block + output.first * stride,
+                   stride, out + (o * n + output.row) * stride, stride);
   }
 }
 
@@ -426,8 +426,8 @@ void PoissonFft::fold_backward(const FoldedTransform& t, const double* in, doubl
     for (const auto& slot : t.slots) {
       double* __restrict low = target + slot.low * stride;
       if (slot.odd.empty()) {  // a row that mirrors onto itself
-        combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride, low,
-                     stride);
+        combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
+                     low, stride);
         continue;
       }
       combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,

@@ -472,13 +472,7 @@ class UniformGrid final : public FluidGrid {
         if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
     } else {
       if (volume_cache_.size() != particles.size()) volume_cache_.resize(particles.size());
-      for (std::size_t i = 0; i < particles.size(); ++i) {
-        VolumeStencil& cached = volume_cache_[i];
-        // A grain that has not moved (the frozen base) keeps its split.
-        if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
-          volume_stencil(particles[i], cached);
-        for (int m = 0; m < 8; ++m) solid[cached.cell[m]] += cached.volume[m];
-      }
+      add_divided_volumes(particles, solid.data());
     }
     const long long clamped =
         void_fractions(solid.data(), h_ * h_ * h_, alpha_min, alpha_next_.data(), cells());
@@ -495,10 +489,22 @@ class UniformGrid final : public FluidGrid {
                    Gather what) const override {
     out.resize(particles.size());
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
-    const auto n = static_cast<std::ptrdiff_t>(particles.size());
-    parallel_for(n, 256, [&](std::ptrdiff_t i) {
-      AtParticle& at = out[static_cast<std::size_t>(i)];
-      const CachedStencils& stencils = cached_stencils(particles, static_cast<std::size_t>(i));
+    // Blocks of 64 particles over the threads (each particle's result is its own).
+    constexpr std::size_t kBlock = 64;
+    const std::size_t n = particles.size(), blocks = (n + kBlock - 1) / kBlock;
+    parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
+      const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
+      gather_at_particles(particles, out, what, begin, std::min(n, begin + kBlock));
+    });
+  }
+
+  /// interpolate() for particles [begin, end) (an AVX2 clone too: the same operations).
+  __attribute__((target_clones("avx2", "default"))) void gather_at_particles(
+      const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out, Gather what,
+      std::size_t begin, std::size_t end) const {
+    for (std::size_t i = begin; i < end; ++i) {
+      AtParticle& at = out[i];
+      const CachedStencils& stencils = cached_stencils(particles, i);
       for (int c = 0; c < 3; ++c) {
         const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
         if (what == Gather::Drag) {
@@ -511,7 +517,7 @@ class UniformGrid final : public FluidGrid {
       }
       // alpha_f at the point: trilinear in the cell centres.
       if (what != Gather::Stress) at.void_fraction = gather(alpha_, stencils.centre);
-    });
+    }
   }
 
   void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
@@ -526,8 +532,15 @@ class UniformGrid final : public FluidGrid {
           std::fill_n(exchange_velocity_[c].data() + row, faces_x, 0.0);
         }
     }
-    const double per_volume = 1.0 / (h_ * h_ * h_);
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+    spread_exchange(particles, beta);
+  }
+
+  /// The exchange sums K and K U_p of the particles in their order, spread with their stencils
+  /// (an AVX2 clone too: the same operations).
+  __attribute__((target_clones("avx2", "default"))) void spread_exchange(
+      const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) {
+    const double per_volume = 1.0 / (h_ * h_ * h_);
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double b = beta[i] * per_volume;
       const CachedStencils& stencils = cached_stencils(particles, i);
@@ -808,7 +821,7 @@ class UniformGrid final : public FluidGrid {
  private:
   /// (1/2) V_fc rho_f sum over cells of the cell-centred velocity squared, per direction (Eq. 6b),
   /// summed in a fixed order; kept in kinetic_energy_ after every change of the velocity.
-  void update_kinetic_energy() {
+  __attribute__((target_clones("avx2", "default"))) void update_kinetic_energy() {
     const double factor = 0.5 * h_ * h_ * h_ * settings_.density;
     const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
     for (int c = 0; c < 3; ++c) {
@@ -914,7 +927,7 @@ class UniformGrid final : public FluidGrid {
 
   /// alpha_face_ from alpha_next_ on every face, by rows of x: an interior face takes the mean
   /// of its two cells, a boundary face its cell's (a periodic one the mean across the box).
-  void set_face_void_fractions() {
+  __attribute__((target_clones("avx2", "default"))) void set_face_void_fractions() {
     const std::vector<double>& alpha = alpha_next_;
     const auto nx = static_cast<std::size_t>(n_[0]);
     for (int c = 0; c < 3; ++c) {
@@ -968,7 +981,7 @@ class UniformGrid final : public FluidGrid {
   /// an outflow face; across a periodic face, to the wrapped cell), and the diagonal (which
   /// counts 2 beta at an outflow face). The coupling across a cell's hi face is its
   /// neighbour's lo coupling (across a periodic box face, that of the cell at the other end).
-  void build_operator() {
+  __attribute__((target_clones("avx2", "default"))) void build_operator() {
     const std::size_t n = cells();
     const double inv_h2 = 1.0 / (h_ * h_);
     const auto nx = static_cast<std::size_t>(n_[0]);
@@ -1104,7 +1117,9 @@ class UniformGrid final : public FluidGrid {
 
   /// Solves -div(beta grad p') = -rhs for p_ by conjugate gradients, preconditioned with the
   /// FFT solve for the mean coefficient, from the previous pressure.
-  void solve_pressure(std::vector<double>& rhs, FluidStepReport& report, long long step) {
+  __attribute__((target_clones("avx2", "default"))) void solve_pressure(std::vector<double>& rhs,
+                                                                        FluidStepReport& report,
+                                                                        long long step) {
     const std::size_t n = cells();
     for (auto& value : rhs) value = -value;
     const bool singular = fft_->singular();
@@ -1331,7 +1346,8 @@ class UniformGrid final : public FluidGrid {
   }
   /// The stencils of a particle at x, into `cached` (out of line: the check above stays small
   /// in the loops that call it).
-  [[gnu::noinline]] void make_stencils(const Vec3& x, CachedStencils& cached) const {
+  __attribute__((noinline, target_clones("avx2", "default"))) void make_stencils(
+      const Vec3& x, CachedStencils& cached) const {
     cached.x = x;
     const ParticleStencils both = particle_stencils(x);
     for (int c = 0; c < 3; ++c) node_stencil(c, both, cached.node[static_cast<std::size_t>(c)]);
@@ -1353,6 +1369,19 @@ class UniformGrid final : public FluidGrid {
 
   /// Exact equality of two points (false when either holds a NaN).
   static bool same_point(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+  /// solid += each particle's volume split over its cells, in the order of the particles (an
+  /// AVX2 clone too: the same operations).
+  __attribute__((target_clones("avx2", "default"))) void add_divided_volumes(
+      const std::vector<CoupledParticle>& particles, double* __restrict solid) {
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      VolumeStencil& cached = volume_cache_[i];
+      // A grain that has not moved (the frozen base) keeps its split.
+      if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
+        volume_stencil(particles[i], cached);
+      for (int m = 0; m < 8; ++m) solid[cached.cell[m]] += cached.volume[m];
+    }
+  }
 
   /// How one sphere's volume is split over the (up to) eight cells it overlaps.
   struct VolumeStencil {
