@@ -45,6 +45,11 @@ namespace {
 constexpr int kGhost = 2;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
+/// Fewest blocks of kSumBlock cells for which a cell loop is split over the threads: below
+/// four (the paper's a = 1 grid has two) the fork and join cost more than the second thread
+/// saves (the a = 1 fluid benchmark ran at 0.82x on two threads with two blocks). The blocks,
+/// and so the sums, are the same either way.
+constexpr std::ptrdiff_t kParallelBlocks = 4;
 
 /// Sum of f(i) for begin <= i < end, f called in order of i: four partial sums of every
 /// fourth item (the adds of four chains overlap, and the loop can vectorise), added pairwise.
@@ -87,7 +92,7 @@ double ordered_block_sum(std::size_t n, F&& block_sum) {
   std::vector<double> large(blocks > small.size() ? blocks : 0);
   double* partial = blocks > small.size() ? large.data() : small.data();
   const auto count = static_cast<std::ptrdiff_t>(blocks);
-  parallel_for(count, 2, [&](std::ptrdiff_t b) {
+  parallel_for(count, kParallelBlocks, [&](std::ptrdiff_t b) {
     const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock, end = std::min(n, begin + kSumBlock);
     partial[b] = block_sum(begin, end);
   });
@@ -640,7 +645,8 @@ class UniformGrid final : public FluidGrid {
     rhs.resize(cells());  // every cell written below
     const double inv_dt = 1.0 / dt;
     const std::size_t rows = static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
-    parallel_for(static_cast<std::ptrdiff_t>(rows), 8, [&](std::ptrdiff_t row_index) {
+    const auto row_minimum = static_cast<std::ptrdiff_t>((kParallelBlocks * kSumBlock + n_[0] - 1) / n_[0]);
+    parallel_for(static_cast<std::ptrdiff_t>(rows), row_minimum, [&](std::ptrdiff_t row_index) {
       const int j = static_cast<int>(static_cast<std::size_t>(row_index) % static_cast<std::size_t>(n_[1]));
       const int k = static_cast<int>(static_cast<std::size_t>(row_index) / static_cast<std::size_t>(n_[1]));
       const std::size_t row = cell_index({0, j, k});
@@ -1101,7 +1107,7 @@ class UniformGrid final : public FluidGrid {
   /// y = -div(beta grad x).
   void apply_operator(const std::vector<double>& x, std::vector<double>& y) const {
     const std::size_t n = cells(), blocks = (n + kSumBlock - 1) / kSumBlock;
-    parallel_for(static_cast<std::ptrdiff_t>(blocks), 2, [&](std::ptrdiff_t b) {
+    parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelBlocks, [&](std::ptrdiff_t b) {
       const std::size_t begin = static_cast<std::size_t>(b) * kSumBlock;
       apply_operator_cells(x.data(), y.data(), begin, std::min(n, begin + kSumBlock));
     });
