@@ -143,18 +143,6 @@ void transpose(const double* __restrict in, std::size_t columns, std::size_t row
     for (std::size_t c = 0; c < columns; ++c) out[c * rows + r] = in[r * columns + c];
 }
 
-/// sum = a + b and difference = a - b, n values.
-__attribute__((target_clones("avx2", "default"))) void sum_and_difference(const double* __restrict a,
-                                                                          const double* __restrict b,
-                                                                          double* __restrict sum,
-                                                                          double* __restrict difference,
-                                                                          std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) {
-    sum[i] = a[i] + b[i];
-    difference[i] = a[i] - b[i];
-  }
-}
-
 /// (a, b) = (a + b, a - b), n values in place.
 __attribute__((target_clones("avx2", "default"))) void fold_rows(double* __restrict a, double* __restrict b,
                                                                  std::size_t n) {
@@ -195,23 +183,22 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
       line_axis_ = d;
   const std::array<int, 3> stride{1, cells[0], cells[0] * cells[1]};
   cells_ = cells;
-  if (line_axis_ == 0 && cells[1] <= kDenseLimit && cells[2] <= kDenseLimit) {
-    for (int t = 0; t < 2; ++t) {
-      const Axis& axis = axes[static_cast<std::size_t>(t + 1)];
-      dense_forward_[static_cast<std::size_t>(t)] = transform_matrix(cells[t + 1], axis.forward);
-      dense_backward_[static_cast<std::size_t>(t)] = transform_matrix(cells[t + 1], axis.backward);
-    }
+  dense_ = line_axis_ == 0 && cells[1] <= kDenseLimit && cells[2] <= kDenseLimit;
+  if (dense_) {
     dense_work_.assign(size_, 0.0);
     // Folded by the rows' mirror symmetry: the cosines between two zero-gradient ends, and the
-    // periodic transforms (the other end pairs keep their plain matrices).
+    // periodic transforms; the other end pairs take FFTW's transforms as matrices.
     for (int t = 0; t < 2; ++t) {
       const auto& end = ends[static_cast<std::size_t>(t + 1)];
       const bool cosine = end[0] == PressureEnd::ZeroGradient && end[1] == PressureEnd::ZeroGradient;
-      if (cosine || end[0] == PressureEnd::Periodic)
-        folded_[static_cast<std::size_t>(t)] = folded_transform(cells[t + 1], !cosine);
+      const auto at = static_cast<std::size_t>(t);
+      if (cosine || end[0] == PressureEnd::Periodic) {
+        folded_[at] = folded_transform(cells[t + 1], !cosine);
+      } else {
+        dense_forward_[at] = transform_matrix(cells[t + 1], axes[at + 1].forward);
+        dense_backward_[at] = transform_matrix(cells[t + 1], axes[at + 1].backward);
+      }
     }
-    // Two rows of a direction's stride for the backward folds.
-    fold_work_.assign(2 * static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]), 0.0);
   }
   if (!dense_transforms()) {
     const std::lock_guard lock(planner_mutex());
@@ -350,8 +337,8 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
     }
     // Backward: Y_j = X_0 + 2 sum_{k >= 1} X_k cos(...) = E_j + O_j over the even and the odd k,
     // and Y_{n-1-j} = E_j - O_j.
-    t.even = {0, 2, (n + 1) / 2};
-    t.odd = {1, 2, n / 2};
+    t.even = {0, 2};
+    t.odd = {1, 2};
     for (std::size_t j = 0; j < (n + 1) / 2; ++j) {
       FoldedTransform::Slot slot{j, j < n / 2 ? n - 1 - j : j, {}, {}};
       for (std::size_t k = 0; k < n; k += 2) slot.even.push_back(k == 0 ? 1.0 : 2.0 * cosine(k, j));
@@ -387,8 +374,8 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
   // Backward: X_j = r_0 + 2 sum_{k=1}^{m} (r_k cos - i_k sin) + [n even] (-1)^j r_{n/2}
   // = E_j + O_j, X_{n-j} = E_j - O_j; E over rows 0 .. n/2, O over rows n - m .. n - 1
   // (row n - m + q holds i_{m-q}).
-  t.even = {0, 1, n / 2 + 1};
-  t.odd = {n - m, 1, m};
+  t.even = {0, 1};
+  t.odd = {n - m, 1};
   for (std::size_t j = 0; j <= n / 2; ++j) {
     const bool pair = j >= 1 && j <= m;
     FoldedTransform::Slot slot{j, pair ? n - j : j, {}, {}};
@@ -418,23 +405,19 @@ void PoissonFft::fold_forward(const FoldedTransform& t, double* in, double* out,
 void PoissonFft::fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
                                std::size_t outer) {
   const std::size_t n = t.n;
-  double* __restrict even = fold_work_.data();
-  double* __restrict odd = even + stride;
   for (std::size_t o = 0; o < outer; ++o) {
     const double* block = in + o * n * stride;
     double* target = out + o * n * stride;
     for (const auto& slot : t.slots) {
-      double* __restrict low = target + slot.low * stride;
-      if (slot.odd.empty()) {  // a row that mirrors onto itself
-        combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
-                     low, stride);
-        continue;
-      }
+      // E into the low row, O into the high one, then (E + O, E - O) in place.
+      double* low = target + slot.low * stride;
       combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
-                   even, stride);
-      combine_rows(slot.odd.data(), slot.odd.size(), block + t.odd.first * stride, t.odd.step * stride, odd,
+                   low, stride);
+      if (slot.odd.empty()) continue;  // a row that mirrors onto itself
+      double* high = target + slot.high * stride;
+      combine_rows(slot.odd.data(), slot.odd.size(), block + t.odd.first * stride, t.odd.step * stride, high,
                    stride);
-      sum_and_difference(even, odd, low, target + slot.high * stride, stride);
+      fold_rows(low, high, stride);
     }
   }
 }

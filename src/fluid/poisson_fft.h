@@ -21,7 +21,9 @@
 /// the transforms' matrices (built from FFTW's own 1D transforms of the unit vectors, so they
 /// are the same transforms), applied along y and then z to whole x rows at a time: the loops
 /// run along x and vectorise, where FFTW's short strided transforms cost about three times as
-/// many instructions. The same operations in the same order for any instruction set.
+/// many instructions. The cosine and periodic transforms are folded by the mirror symmetry of
+/// their rows (half the products), and the line solves run across the modes, transposed. The
+/// same operations in the same order for any instruction set.
 #pragma once
 
 #include <fftw3.h>
@@ -51,7 +53,7 @@ class PoissonFft {
   void solve_buffer(double divisor);
   [[nodiscard]] bool singular() const { return singular_; }
   /// Whether the transverse transforms are dense matrix products (see the header comment).
-  [[nodiscard]] bool dense_transforms() const { return !dense_forward_[0].empty(); }
+  [[nodiscard]] bool dense_transforms() const { return dense_; }
   /// The largest transverse size transformed by matrix products.
   static constexpr int kDenseLimit = 32;
 
@@ -87,8 +89,10 @@ class PoissonFft {
   std::vector<std::size_t> line_start_;              ///< first index of each mode's line
   std::vector<double> elimination_, pivot_inverse_;  ///< Thomas factors c'_i and 1/pivot_i, [i * modes + m]
   std::vector<double> singular_line_;                ///< the singular line's solution, set aside
-  // Dense transverse transforms (lines along x): per transverse direction (0: y, 1: z) the
-  // forward and backward matrices (row-major, [out][in]), the sizes, and a work buffer.
+  // Dense transverse transforms (lines along x): per transverse direction (0: y, 1: z) that is
+  // not folded (below) the forward and backward matrices (row-major, [out][in]); the sizes, and
+  // a work buffer.
+  bool dense_ = false;
   std::array<std::vector<double>, 2> dense_forward_, dense_backward_;
   std::array<int, 3> cells_{};
   std::vector<double> dense_work_;
@@ -98,8 +102,8 @@ class PoissonFft {
   /// rows: the cosine transforms between two zero-gradient ends (row j mirrors onto n - 1 - j)
   /// and the periodic ones (onto n - j). Forward, the sums and differences of mirrored rows go
   /// in (each output row takes one kind, half the products; the input is folded in place);
-  /// backward, mirrored output rows
-  /// come out as E + O and E - O of two half sums over the input rows.
+  /// backward, mirrored output rows come out as E + O and E - O of two half sums over the input
+  /// rows.
   struct FoldedTransform {
     std::size_t n = 0;                              ///< rows along the direction; 0: not folded
     std::vector<std::array<std::size_t, 2>> pairs;  ///< mirrored input rows (forward)
@@ -108,8 +112,8 @@ class PoissonFft {
       std::vector<double> coefficients;
     };
     std::vector<Output> outputs;
-    struct Rows {  ///< input rows first, first + step, ... (count of them), backward
-      std::size_t first = 0, step = 1, count = 0;
+    struct Rows {  ///< input rows first, first + step, ... (as many as the coefficients), backward
+      std::size_t first = 0, step = 1;
     };
     Rows even, odd;  ///< the rows the two half sums run over
     struct Slot {    ///< backward: output rows low = E + O and high = E - O (one row: E)
@@ -120,7 +124,6 @@ class PoissonFft {
   };
   static FoldedTransform folded_transform(int cells, bool periodic);
   std::array<FoldedTransform, 2> folded_;  ///< y and z
-  std::vector<double> fold_work_;          ///< two rows for the backward folds
   /// Forward: `in` is folded in place (its rows are sums and differences afterwards).
   void fold_forward(const FoldedTransform& t, double* in, double* out, std::size_t stride, std::size_t outer);
   void fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
