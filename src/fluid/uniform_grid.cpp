@@ -1362,11 +1362,11 @@ class UniformGrid final : public FluidGrid {
     int m = 0;
     for (int e = 0; e < 2; ++e)
       for (int b = 0; b < 2; ++b) {
-        const double wyz_left = both.centre[1].weight[b], wz = both.centre[2].weight[e];
+        const double wy = both.centre[1].weight[b], wz = both.centre[2].weight[e];
         const std::size_t row = plane * static_cast<std::size_t>(both.centre[2].node[e] - kGhost) +
                                 nx * static_cast<std::size_t>(both.centre[1].node[b] - kGhost);
         for (int a = 0; a < 2; ++a, ++m) {
-          cached.centre.weight[m] = both.centre[0].weight[a] * wyz_left * wz;
+          cached.centre.weight[m] = both.centre[0].weight[a] * wy * wz;
           cached.centre.index[m] =
               static_cast<std::uint32_t>(row + static_cast<std::size_t>(both.centre[0].node[a] - kGhost));
         }
