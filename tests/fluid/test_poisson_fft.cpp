@@ -122,6 +122,8 @@ TEST(PoissonFft, DenseTransformsOnSmallCrossSectionsFftwOnWideOnes) {
   check_inverse(Ends{{{N, N}, {D, D}, {N, D}}}, {21, 6, 5});
   check_inverse(Ends{{{N, N}, {P, P}, {P, P}}}, {22, 16, 1});  // one cell across z
   check_inverse(Ends{{{N, D}, {N, N}, {P, P}}}, {10, 3, 2});   // the smallest folds
+  check_inverse(Ends{{{N, D}, {N, N}, {N, N}}}, {9, 2, 2});
+  check_inverse(Ends{{{D, D}, {P, P}, {P, P}}}, {8, 3, 2});
   check_inverse(Ends{{{D, N}, {N, N}, {P, P}}}, {7, 1, 3});
 }
 
