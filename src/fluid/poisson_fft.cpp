@@ -72,21 +72,22 @@ std::vector<double> transform_matrix(int n, fftw_r2r_kind kind) {
   std::vector<double> matrix(size * size);
   std::unique_ptr<double, void (*)(void*)> line(fftw_alloc_real(size), fftw_free);
   if (!line) throw std::bad_alloc();
-  fftw_plan plan = nullptr;
+  // The plan is made and destroyed under the planner's lock (FFTW's planner is not thread-safe).
+  const auto destroy = [](fftw_plan_s* plan) {
+    const std::lock_guard lock(planner_mutex());
+    fftw_destroy_plan(plan);
+  };
+  std::unique_ptr<fftw_plan_s, decltype(destroy)> plan(nullptr, destroy);
   {
     const std::lock_guard lock(planner_mutex());
-    plan = fftw_plan_r2r_1d(n, line.get(), line.get(), kind, FFTW_ESTIMATE);
+    plan.reset(fftw_plan_r2r_1d(n, line.get(), line.get(), kind, FFTW_ESTIMATE));
   }
   if (!plan) throw std::runtime_error("FFTW could not plan a 1D pressure transform");
   for (std::size_t j = 0; j < size; ++j) {
     std::fill_n(line.get(), size, 0.0);
     line.get()[j] = 1.0;
-    fftw_execute(plan);
+    fftw_execute(plan.get());
     for (std::size_t k = 0; k < size; ++k) matrix[k * size + j] = line.get()[k];
-  }
-  {
-    const std::lock_guard lock(planner_mutex());
-    fftw_destroy_plan(plan);
   }
   return matrix;
 }
