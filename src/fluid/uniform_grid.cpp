@@ -43,6 +43,11 @@ namespace {
 
 /// Ghost layers around every staggered array (linear upwind reaches two nodes back).
 constexpr int kGhost = 2;
+/// Doubles per cell in the interleaved centre fields the particles gather from: velocity,
+/// alpha_f, stress (div T - grad p'), 0.
+constexpr std::size_t kCentreWidth = 8;
+/// Doubles per cell in the cell exchange sums: K, K U_p.
+constexpr std::size_t kCellExchangeWidth = 4;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
 /// Fewest blocks of kSumBlock cells for which a cell loop is split over the threads: below
@@ -317,12 +322,6 @@ __attribute__((target_clones("avx2", "default"))) void cg_direction(double* __re
   for (std::size_t i = 0; i < n; ++i) d[i] = z[i] + ratio * d[i];
 }
 
-/// Two interpolation nodes along one direction and their weights.
-struct AxisStencil {
-  int node[2];
-  double weight[2];
-};
-
 class UniformGrid final : public FluidGrid {
  public:
   explicit UniformGrid(FluidGridContext& c) {
@@ -463,7 +462,6 @@ class UniformGrid final : public FluidGrid {
     }
     // The stencils follow the face conditions.
     stencil_cache_.clear();
-    volume_cache_.clear();
     set_boundary_faces(u_);
     fill_ghosts(u_);
   }
@@ -476,7 +474,7 @@ class UniformGrid final : public FluidGrid {
       for (const auto& particle : particles)
         if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
     } else {
-      if (volume_cache_.size() != particles.size()) volume_cache_.resize(particles.size());
+      if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
       add_divided_volumes(particles, solid.data());
     }
     const long long clamped =
@@ -494,6 +492,7 @@ class UniformGrid final : public FluidGrid {
                    Gather what) const override {
     out.resize(particles.size());
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+    set_centre_fields(what);
     // Blocks of 64 particles over the threads (each particle's result is its own).
     constexpr std::size_t kBlock = 64;
     const std::size_t n = particles.size(), blocks = (n + kBlock - 1) / kBlock;
@@ -503,61 +502,46 @@ class UniformGrid final : public FluidGrid {
     });
   }
 
-  /// interpolate() for particles [begin, end) (an AVX2 clone too: the same operations).
+  /// interpolate() for particles [begin, end): trilinear in the cell centres of centre_ (an AVX2
+  /// clone too: the same operations).
   __attribute__((target_clones("avx2", "default"))) void gather_at_particles(
       const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out, Gather what,
       std::size_t begin, std::size_t end) const {
+    const double* field = centre_.data();
     for (std::size_t i = begin; i < end; ++i) {
       AtParticle& at = out[i];
-      const CachedStencils& stencils = cached_stencils(particles, i);
-      for (int c = 0; c < 3; ++c) {
-        const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
-        if (what == Gather::Drag) {
-          at.velocity[c] = gather(u_[c], stencil);
-        } else {
-          const auto [velocity, stress] = gather_two(u_[c], stress_[c], stencil);
-          at.velocity[c] = velocity;
-          at.stress[c] = stress;
-        }
+      const ParticleStencil& stencil = cached_stencil(particles, i);
+      const Lane4 flow = gather4(field, stencil, 0);  // velocity and alpha_f
+      at.velocity = Vec3{flow[0], flow[1], flow[2]};
+      if (what != Gather::Stress) at.void_fraction = flow[3];
+      if (what != Gather::Drag) {
+        const Lane4 stress = gather4(field, stencil, 4);
+        at.stress = Vec3{stress[0], stress[1], stress[2]};
       }
-      // alpha_f at the point: trilinear in the cell centres.
-      if (what != Gather::Stress) at.void_fraction = gather(alpha_, stencils.centre);
     }
   }
 
   void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
-    // The stencils reach the faces of the grid and no ghost: only those are cleared (the
-    // ghosts stay zero from setup).
-    for (int c = 0; c < 3; ++c) {
-      const int faces_x = n_[0] + (c == 0 ? 1 : 0);
-      for (int k = kGhost; k < kGhost + n_[2] + (c == 2 ? 1 : 0); ++k)
-        for (int j = kGhost; j < kGhost + n_[1] + (c == 1 ? 1 : 0); ++j) {
-          const std::size_t row = index(c, kGhost, j, k);
-          std::fill_n(exchange_[c].data() + row, faces_x, 0.0);
-          std::fill_n(exchange_velocity_[c].data() + row, faces_x, 0.0);
-        }
-    }
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+    cell_exchange_.assign(kCellExchangeWidth * cells(), 0.0);
     spread_exchange(particles, beta);
+    faces_from_cells();
   }
 
-  /// The exchange sums K and K U_p of the particles in their order, spread with their stencils
-  /// (an AVX2 clone too: the same operations).
+  /// The exchange sums K and K U_p of the particles per cell, in the particles' order, spread
+  /// with their interpolation weights (an AVX2 clone too: the same operations).
   __attribute__((target_clones("avx2", "default"))) void spread_exchange(
       const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) {
     const double per_volume = 1.0 / (h_ * h_ * h_);
+    double* exchange = cell_exchange_.data();
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double b = beta[i] * per_volume;
-      const CachedStencils& stencils = cached_stencils(particles, i);
-      for (int c = 0; c < 3; ++c) {
-        const NodeStencil& stencil = stencils.node[static_cast<std::size_t>(c)];
-        const double bv = b * particles[i].v[c];
-        double* exchange = exchange_[c].data();
-        double* exchange_velocity = exchange_velocity_[c].data();
-        for (int m = 0; m < 8; ++m) {
-          exchange[stencil.index[m]] += b * stencil.weight[m];
-          exchange_velocity[stencil.index[m]] += bv * stencil.weight[m];
-        }
+      const Vec3& v = particles[i].v;
+      const Lane4 sums{b, b * v.x, b * v.y, b * v.z};
+      const ParticleStencil& stencil = cached_stencil(particles, i);
+      for (int m = 0; m < 8; ++m) {
+        double* cell = exchange + kCellExchangeWidth * stencil.cell[m];
+        store4(cell, load4(cell) + stencil.weight[m] * sums);
       }
     }
   }
@@ -1278,99 +1262,26 @@ class UniformGrid final : public FluidGrid {
     }
   }
 
-  /// One direction of a stencil: nodes first..last (padded), wrapping when periodic.
-  [[nodiscard]] AxisStencil axis_stencil(int d, double position, int first, int last) const {
-    AxisStencil axis{};
-    const int node = floor_to_int(position);
-    const double floor_position = node;
-    const double t = position - floor_position;
-    if (faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic) {
-      axis.node[0] = kGhost + wrap_index(node - kGhost, n_[d]);
-      axis.node[1] = kGhost + wrap_index(node + 1 - kGhost, n_[d]);
-      axis.weight[0] = 1.0 - t;
-      axis.weight[1] = t;
-    } else if (position <= first || last <= first) {
-      axis.node[0] = axis.node[1] = first;
-      axis.weight[0] = 1.0;
-      axis.weight[1] = 0.0;
-    } else if (position >= last) {
-      axis.node[0] = axis.node[1] = last;
-      axis.weight[0] = 1.0;
-      axis.weight[1] = 0.0;
-    } else {
-      axis.node[0] = node;
-      axis.node[1] = node + 1;
-      axis.weight[0] = 1.0 - t;
-      axis.weight[1] = t;
-    }
-    return axis;
-  }
-
-  /// Interpolation nodes for a point, per direction: on the faces normal to it (`face`) and on
-  /// the cell centres (`centre`, padded); component c uses face[c] and centre elsewhere.
-  /// Trilinear between the nearest interior nodes; beyond the last one of a fixed direction the
-  /// nearest takes all the weight, across a periodic direction the nodes wrap. The same weights
-  /// spread the drag reaction, which makes the exchange conserve momentum.
-  struct ParticleStencils {
-    std::array<AxisStencil, 3> face, centre;
-  };
-  [[nodiscard]] ParticleStencils particle_stencils(const Vec3& x) const {
-    ParticleStencils out;
-    for (int d = 0; d < 3; ++d) {
-      const double position = (x[d] - lo_[d]) * inv_h_ + kGhost;
-      // Interior faces only: an outflow face takes its velocity from its neighbour and no
-      // exchange, so no drag may be spread onto it.
-      const bool periodic = faces_[static_cast<std::size_t>(2 * d)].kind == FaceKind::Periodic;
-      const int first = periodic ? kGhost : kGhost + 1,
-                last = periodic ? kGhost + n_[d] - 1 : kGhost + n_[d] - 1;
-      out.face[d] = axis_stencil(d, position, first, last);
-      out.centre[d] = axis_stencil(d, position - 0.5, kGhost, kGhost + n_[d] - 1);
-    }
-    return out;
-  }
-
-  /// The eight nodes of component c as array indices with their weights (a node that takes
-  /// no weight repeats its neighbour with weight 0).
-  struct NodeStencil {
-    std::array<std::uint32_t, 8> index;
-    std::array<double, 8> weight;
-  };
-  /// A particle's stencils and the position they were made for.
-  struct CachedStencils {
+  /// A particle's eight cells (those whose centres surround its centre, which are also those
+  /// its sphere can overlap: the sphere is at most one cell across), with the trilinear
+  /// weights of the cell centres at its centre and the share of its volume in each, for the
+  /// position and diameter they were made for (reused while the particle stays put).
+  struct ParticleStencil {
     Vec3 x{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
-    std::array<NodeStencil, 3> node;  ///< per velocity component
-    NodeStencil centre;               ///< cell centres
+    double diameter = 0.0;
+    std::array<std::uint32_t, 8> cell{};
+    std::array<double, 8> weight{};  ///< trilinear weight of each cell centre (they sum to 1)
+    std::array<double, 8> volume{};  ///< solid volume given to each cell (m3)
   };
-  /// The interpolation stencils of particles[i] (each component's nodes, and the cell centres'
-  /// for alpha_f), from the cache when the particle has not moved since they were made (the
-  /// cache is sized by the caller; each slot is written by one thread).
-  [[nodiscard]] const CachedStencils& cached_stencils(const std::vector<CoupledParticle>& particles,
+
+  /// The stencil of particles[i], from the cache when the particle has not moved since it was
+  /// made (the cache is sized by the caller; each slot is written by one thread).
+  [[nodiscard]] const ParticleStencil& cached_stencil(const std::vector<CoupledParticle>& particles,
                                                       std::size_t i) const {
-    CachedStencils& cached = stencil_cache_[i];
-    if (!same_point(cached.x, particles[i].x)) make_stencils(particles[i].x, cached);
+    ParticleStencil& cached = stencil_cache_[i];
+    if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
+      make_stencil(particles[i], cached);
     return cached;
-  }
-  /// The stencils of a particle at x, into `cached` (out of line: the check above stays small
-  /// in the loops that call it).
-  __attribute__((noinline, target_clones("avx2", "default"))) void make_stencils(
-      const Vec3& x, CachedStencils& cached) const {
-    cached.x = x;
-    const ParticleStencils both = particle_stencils(x);
-    for (int c = 0; c < 3; ++c) node_stencil(c, both, cached.node[static_cast<std::size_t>(c)]);
-    // Trilinear in the cell centres (the centre stencils less the ghosts).
-    const std::size_t nx = static_cast<std::size_t>(n_[0]), plane = nx * static_cast<std::size_t>(n_[1]);
-    int m = 0;
-    for (int e = 0; e < 2; ++e)
-      for (int b = 0; b < 2; ++b) {
-        const double wy = both.centre[1].weight[b], wz = both.centre[2].weight[e];
-        const std::size_t row = plane * static_cast<std::size_t>(both.centre[2].node[e] - kGhost) +
-                                nx * static_cast<std::size_t>(both.centre[1].node[b] - kGhost);
-        for (int a = 0; a < 2; ++a, ++m) {
-          cached.centre.weight[m] = both.centre[0].weight[a] * wy * wz;
-          cached.centre.index[m] =
-              static_cast<std::uint32_t>(row + static_cast<std::size_t>(both.centre[0].node[a] - kGhost));
-        }
-      }
   }
 
   /// Exact equality of two points (false when either holds a NaN).
@@ -1381,35 +1292,33 @@ class UniformGrid final : public FluidGrid {
   __attribute__((target_clones("avx2", "default"))) void add_divided_volumes(
       const std::vector<CoupledParticle>& particles, double* __restrict solid) {
     for (std::size_t i = 0; i < particles.size(); ++i) {
-      VolumeStencil& cached = volume_cache_[i];
-      // A grain that has not moved (the frozen base) keeps its split.
-      if (!(same_point(cached.x, particles[i].x) && cached.diameter == particles[i].diameter))
-        volume_stencil(particles[i], cached);
-      for (int m = 0; m < 8; ++m) solid[cached.cell[m]] += cached.volume[m];
+      const ParticleStencil& stencil = cached_stencil(particles, i);  // the frozen base keeps its own
+      for (int m = 0; m < 8; ++m) solid[stencil.cell[m]] += stencil.volume[m];
     }
   }
 
-  /// How one sphere's volume is split over the (up to) eight cells it overlaps.
-  struct VolumeStencil {
-    Vec3 x{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};  ///< the centre it is for
-    double diameter = 0.0;
-    std::array<std::uint32_t, 8> cell{};
-    std::array<double, 8> volume{};  ///< solid volume given to each cell (m3)
-  };
   static double sphere_volume(double diameter) {
     return std::numbers::pi * diameter * diameter * diameter / 6.0;
   }
-  /// The sphere's volume split by the cells it overlaps, as the product of its exact volume
-  /// fractions between the cell planes along each axis: continuous in the position (so
-  /// d alpha/dt stays the rate at which grains displace water) and exact for a sphere cut by the
-  /// planes of one axis. Parts beyond a face of the box go to the cell beside it; parts beyond a
-  /// face of a region grid inside the box are not in the fluid.
-  void volume_stencil(const CoupledParticle& particle, VolumeStencil& out) const {
+  /// The stencil of a particle, into `out` (out of line: the check in cached_stencil stays small
+  /// in the loops that call it).
+  /// Per axis the two cells are those on either side of the cell plane nearest the centre.
+  /// - The volume split is the product of the sphere's exact volume fractions between the cell
+  ///   planes along each axis: continuous in the position (so d alpha/dt is the rate at which
+  ///   grains displace water) and exact for a sphere cut by the planes of one axis. Parts beyond
+  ///   a face of the box go to the cell beside it; parts beyond a face of a region grid inside
+  ///   the box are not in the fluid.
+  /// - The weights are linear in the distance from the two cell centres, (1 - t, t) with t the
+  ///   centre's offset from the lower cell's centre in cells. Beyond the first or last centre of
+  ///   a fixed direction both cells are the boundary cell, which so takes all the weight; across
+  ///   a periodic direction the cells wrap.
+  __attribute__((noinline, target_clones("avx2", "default"))) void make_stencil(
+      const CoupledParticle& particle, ParticleStencil& out) const {
     out.x = particle.x;
     out.diameter = particle.diameter;
     const double volume = sphere_volume(particle.diameter);
     std::array<std::array<int, 2>, 3> cell{};
-    std::array<std::array<double, 2>, 3> share{};
+    std::array<std::array<double, 2>, 3> share{}, weight{};
     const double r = 0.5 * particle.diameter;
     const double inverse_4r3 = 1.0 / (4.0 * r * r * r);
     for (int d = 0; d < 3; ++d) {
@@ -1418,8 +1327,10 @@ class UniformGrid final : public FluidGrid {
       // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
       const int plane = home + static_cast<int>(position - home >= 0.5);  // branch-free: a coin toss
       const double below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
+      const double t = (position - plane) + 0.5;  // the lower cell's centre is at plane - 1/2
       cell[d] = {plane - 1, plane};
       share[d] = {below, 1.0 - below};
+      weight[d] = {1.0 - t, t};
       for (int side = 0; side < 2; ++side) {
         int& c = cell[d][side];
         if (faces_[2 * d].kind == FaceKind::Periodic) {
@@ -1434,61 +1345,124 @@ class UniformGrid final : public FluidGrid {
     int m = 0;
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) {
-        const double share_xy = share[0][a] * share[1][b];
+        const double share_xy = share[0][a] * share[1][b], weight_xy = weight[0][a] * weight[1][b];
         const std::size_t row =
             static_cast<std::size_t>(cell[0][a]) + nx * static_cast<std::size_t>(cell[1][b]);
         for (int e = 0; e < 2; ++e, ++m) {
           out.cell[m] = static_cast<std::uint32_t>(row + plane * static_cast<std::size_t>(cell[2][e]));
           out.volume[m] = share_xy * share[2][e] * volume;  // +0 where the sphere does not reach
+          out.weight[m] = weight_xy * weight[2][e];
         }
       }
   }
 
-  /// The nodes of component c from the per-direction stencils, into `out`.
-  void node_stencil(int c, const ParticleStencils& both, NodeStencil& out) const {
-    const AxisStencil& s0 = c == 0 ? both.face[0] : both.centre[0];
-    const AxisStencil& s1 = c == 1 ? both.face[1] : both.centre[1];
-    const AxisStencil& s2 = c == 2 ? both.face[2] : both.centre[2];
-    const std::size_t sy = static_cast<std::size_t>(dims_[c][0]),
-                      sz = static_cast<std::size_t>(dims_[c][0]) * static_cast<std::size_t>(dims_[c][1]);
-    int m = 0;
-    for (int e = 0; e < 2; ++e)
-      for (int b = 0; b < 2; ++b) {
-        const std::size_t base =
-            sz * static_cast<std::size_t>(s2.node[e]) + sy * static_cast<std::size_t>(s1.node[b]);
-        const double wyz = s1.weight[b] * s2.weight[e];
-        for (int a = 0; a < 2; ++a, ++m) {
-          out.index[m] = static_cast<std::uint32_t>(base + static_cast<std::size_t>(s0.node[a]));
-          out.weight[m] = s0.weight[a] * wyz;
-        }
-      }
-  }
-
-  /// gather() of two fields on the same nodes (the nodes and weights loaded once).
-  static std::pair<double, double> gather_two(const std::vector<double>& first,
-                                              const std::vector<double>& second, const NodeStencil& s) {
-    const double *f = first.data(), *g = second.data();
-    const auto& w = s.weight;
-    const auto& at = s.index;
-    std::array<double, 8> a{}, b{};
-    for (int m = 0; m < 8; ++m) {
-      a[m] = w[m] * f[at[m]];
-      b[m] = w[m] * g[at[m]];
-    }
-    return {pairwise_sum(a), pairwise_sum(b)};
-  }
-
-  /// The eight terms of a gather added pairwise (three adds deep rather than a chain of eight).
-  static double pairwise_sum(const std::array<double, 8>& a) {
+  /// sum_m w_m field[cell_m] of the four doubles at `offset` in each cell's entry of an
+  /// interleaved cell field (kCentreWidth doubles per cell), added pairwise (three adds deep).
+  static Lane4 gather4(const double* field, const ParticleStencil& s, std::size_t offset) {
+    std::array<Lane4, 8> a;
+    for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * load4(field + kCentreWidth * s.cell[m] + offset);
     return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
   }
 
-  /// sum_m w_m field[node_m], added pairwise.
-  static double gather(const std::vector<double>& field, const NodeStencil& s) {
-    const double* f = field.data();
-    std::array<double, 8> a{};
-    for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * f[s.index[m]];
-    return pairwise_sum(a);
+  /// The cell-centre value of component c of a face field: the mean of the cell's two faces
+  /// along c, or, for a cell against a fixed box face, its one interior face (so the weights
+  /// reach only faces that are unknowns, and the exchange spread with them is all felt by the
+  /// fluid); across a periodic box face the last cell's hi face is the first face.
+  /// Into lane `lane` of the interleaved centre_ field.
+  void centre_values(int c, const std::vector<double>& field, std::size_t lane) const {
+    const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
+    const std::size_t up = strides(c)[c];
+    const int n = n_[c];
+    const auto nx = static_cast<std::size_t>(n_[0]);
+    double* out_all = centre_.data() + lane;
+    for (int k = 0; k < n_[2]; ++k)
+      for (int j = 0; j < n_[1]; ++j) {
+        const double* f = field.data() + index(c, kGhost, j + kGhost, k + kGhost);  // lo faces
+        double* out = out_all + kCentreWidth * cell_index({0, j, k});
+        if (c == 0) {
+          for (std::size_t i = 1; i + 1 < nx; ++i) out[kCentreWidth * i] = 0.5 * (f[i] + f[i + 1]);
+          const std::size_t last = nx - 1;
+          if (periodic) {
+            out[0] = 0.5 * (f[0] + f[nx == 1 ? 0 : 1]);
+            if (nx > 1) out[kCentreWidth * last] = 0.5 * (f[last] + f[0]);
+          } else {
+            out[0] = f[1];
+            out[kCentreWidth * last] = f[last];
+          }
+          continue;
+        }
+        const int along = c == 1 ? j : k;
+        const double *lo = f, *hi = f + up;
+        if (periodic && along == n - 1) hi = f - static_cast<std::size_t>(n - 1) * up;
+        if (!periodic && along == 0) lo = hi;
+        if (!periodic && along == n - 1) hi = lo;
+        for (std::size_t i = 0; i < nx; ++i) out[kCentreWidth * i] = 0.5 * (lo[i] + hi[i]);
+      }
+  }
+
+  /// centre_ for what `interpolate` gathers: per cell the centre velocity (lanes 0 to 2) and
+  /// alpha_f (lane 3), and the centre stress div T - grad p' (lanes 4 to 6).
+  void set_centre_fields(Gather what) const {
+    centre_.resize(kCentreWidth * cells());
+    for (int c = 0; c < 3; ++c) {
+      centre_values(c, u_[c], static_cast<std::size_t>(c));
+      if (what != Gather::Drag) centre_values(c, stress_[c], static_cast<std::size_t>(4 + c));
+    }
+    // (Lane 7 stays zero from the first resize.)
+    for (std::size_t i = 0; i < cells(); ++i) centre_[kCentreWidth * i + 3] = alpha_[i];
+  }
+
+  /// The exchange sums on the faces from those on the cells (cell_exchange_: K, K U_p per cell):
+  /// each face takes the share of each of its two cells that centre_values gives the face, so
+  /// that the spread is the exact transpose of the interpolation (and the exchange conserves
+  /// momentum). Faces on a fixed box face, and a periodic direction's hi face (its lo face
+  /// again), take none.
+  void faces_from_cells() {
+    const auto nx = static_cast<std::size_t>(n_[0]);
+    const double* e = cell_exchange_.data();
+    for (int c = 0; c < 3; ++c) {
+      const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
+      const int n = n_[c];
+      // The share of the cell below (left) and above (right) face q, of 0 < q < n.
+      const auto left = [&](int q) { return !periodic && q == 1 ? 1.0 : 0.5; };
+      const auto right = [&](int q) { return !periodic && q == n - 1 ? 1.0 : 0.5; };
+      for (int k = 0; k < n_[2] + (c == 2 ? 1 : 0); ++k)
+        for (int j = 0; j < n_[1] + (c == 1 ? 1 : 0); ++j) {
+          const std::size_t row = index(c, kGhost, j + kGhost, k + kGhost);
+          double* K = exchange_[c].data() + row;
+          double* KU = exchange_velocity_[c].data() + row;
+          const std::size_t lane = 1 + static_cast<std::size_t>(c);
+          if (c == 0) {
+            const double* a = e + kCellExchangeWidth * cell_index({0, j, k});  // the row's first cell
+            const double* last = a + kCellExchangeWidth * static_cast<std::size_t>(n - 1);
+            // Face 0 is between the last cell (wrapped) and the first, or on the box face.
+            K[0] = periodic ? 0.5 * last[0] + 0.5 * a[0] : 0.0;
+            KU[0] = periodic ? 0.5 * last[lane] + 0.5 * a[lane] : 0.0;
+            for (int q = 1; q < n; ++q, a += kCellExchangeWidth) {
+              const double wl = left(q), wr = right(q);
+              K[q] = wl * a[0] + wr * a[kCellExchangeWidth];
+              KU[q] = wl * a[lane] + wr * a[kCellExchangeWidth + lane];
+            }
+            K[n] = KU[n] = 0.0;
+            continue;
+          }
+          const int q = c == 1 ? j : k;
+          if (q == n || (!periodic && q == 0)) {
+            std::fill_n(K, nx, 0.0);
+            std::fill_n(KU, nx, 0.0);
+            continue;
+          }
+          std::array<int, 3> below{0, j, k}, above{0, j, k};
+          below[c] = q == 0 ? n - 1 : q - 1;
+          const double* a = e + kCellExchangeWidth * cell_index(below);
+          const double* b = e + kCellExchangeWidth * cell_index(above);
+          const double wl = left(q), wr = right(q);
+          for (std::size_t i = 0; i < nx; ++i) {
+            K[i] = wl * a[kCellExchangeWidth * i] + wr * b[kCellExchangeWidth * i];
+            KU[i] = wl * a[kCellExchangeWidth * i + lane] + wr * b[kCellExchangeWidth * i + lane];
+          }
+        }
+    }
   }
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
@@ -1520,9 +1494,12 @@ class UniformGrid final : public FluidGrid {
   /// Work vectors kept between steps: CG residual, direction and operator product; solid volume
   /// per cell; pressure right-hand side.
   std::array<std::vector<double>, 5> scratch_;
-  /// Per coupled particle, the stencils of its last position (reused while it stays put).
-  mutable std::vector<CachedStencils> stencil_cache_;
-  std::vector<VolumeStencil> volume_cache_;
+  /// Per coupled particle, the stencil of its last position (reused while it stays put).
+  mutable std::vector<ParticleStencil> stencil_cache_;
+  /// Interleaved cell fields (kCentreWidth per cell) for interpolate(), and the exchange sums
+  /// K, K U_p per cell (kCellExchangeWidth per cell) for set_exchange().
+  mutable std::vector<double> centre_;
+  std::vector<double> cell_exchange_;
   Vec3 kinetic_energy_;
 };
 

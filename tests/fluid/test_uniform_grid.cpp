@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/serialize.h"
 #include "core/simulation.h"
 #include "support/script_runner.h"
 
@@ -123,15 +124,16 @@ struct Bed {
   }
 };
 
-/// Pressure gradient -dp/dz between the centres of cells 4 and 7 (inside the bed).
-double bed_gradient(const FluidSnapshot& s) {
-  double p4 = 0.0, p7 = 0.0;
+/// Pressure gradient -dp/dz between the centres of cells `lower` and `upper` (by default 4 and
+/// 7, inside the bed).
+double bed_gradient(const FluidSnapshot& s, int lower = 4, int upper = 7) {
+  double p_lower = 0.0, p_upper = 0.0;
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 2; ++i) {
-      p4 += 0.25 * s.pressure[cell_at(s, i, j, 4)];
-      p7 += 0.25 * s.pressure[cell_at(s, i, j, 7)];
+      p_lower += 0.25 * s.pressure[cell_at(s, i, j, lower)];
+      p_upper += 0.25 * s.pressure[cell_at(s, i, j, upper)];
     }
-  return (p4 - p7) / (3.0 * s.cell);
+  return (p_lower - p_upper) / ((upper - lower) * s.cell);
 }
 
 // Di Felice for a uniform bed (validation.md check 5): dP/L = (3/4)(1-eps) C_d rho eps^(1-chi)
@@ -169,15 +171,18 @@ TEST(UniformGrid, FixedBedWithGidaspowGivesErgun) {
 }
 
 // A uniform bed must give the same pressure drop under both models (B: drag / alpha, no
-// pressure-gradient force on the particles). The bed's first and last cells are not uniform
-// (grains spill across their outer faces), and the particles beside them see an interpolated
-// alpha: that leaves a difference of 1.6e-4 in the gradient two cells inside.
+// pressure-gradient force on the particles). The bed's first and last cells (3 and 8) are not
+// uniform (grains spill across their outer faces), and the particles of the cells beside them
+// (4 and 7) see them through the interpolation: between the centres of cells 4 and 7 the two
+// gradients differ by 9.2e-4. Between the uniform cells 5 and 6, whose particles see only bed
+// cells, they differ by 8e-5.
 TEST(UniformGrid, ModelsAAndBAgreeOnAUniformBed) {
   Bed bed;
   ScriptRunner a, b;
   a.run(bed.script("A", "difelice", 0.005, 300));
   b.run(bed.script("B", "difelice", 0.005, 300));
-  EXPECT_NEAR(bed_gradient(snapshot_of(b)) / bed_gradient(snapshot_of(a)), 1.0, 5e-4);
+  EXPECT_NEAR(bed_gradient(snapshot_of(b), 5, 6) / bed_gradient(snapshot_of(a), 5, 6), 1.0, 2e-4);
+  EXPECT_NEAR(bed_gradient(snapshot_of(b)) / bed_gradient(snapshot_of(a)), 1.0, 2e-3);
 }
 
 // Void fraction of the lattice: exactly 1 - 0.55 in the cells inside the bed, 1 outside, and
@@ -317,6 +322,102 @@ TEST(UniformGrid, StencilsFollowAParticleThatMoves) {
   other.interpolate(there, at_fresh);
   EXPECT_EQ(at[0].void_fraction, at_fresh[0].void_fraction);
   EXPECT_LT(at[0].void_fraction, 1.0);
+}
+
+// The fields of a uniform grid of n cells of edge h from the box corner `lo`, set from
+// functions of the position, through restore_state: face velocity and stress of component c
+// at face centre x, velocity(c, x) and stress(c, x); void fraction alpha(x) at cell centres.
+// (The state holds the padded face arrays: two ghost layers each side, one face more along the
+// component; a wrong size is a ScriptError, so a change of layout fails this test loudly.)
+template <class Velocity, class Stress, class Alpha>
+std::string grid_state(std::array<int, 3> n, double h, Vec3 lo, Velocity velocity, Stress stress,
+                       Alpha alpha) {
+  constexpr int kGhost = 2;
+  StateWriter out;
+  for (int d = 0; d < 3; ++d) out.put<std::int32_t>(n[d]);
+  out.put(h);
+  for (int c = 0; c < 3; ++c) {
+    std::array<int, 3> dims{};
+    for (int d = 0; d < 3; ++d) dims[d] = n[d] + (c == d ? 1 : 0) + 2 * kGhost;
+    std::vector<double> u, force;
+    for (int k = 0; k < dims[2]; ++k)
+      for (int j = 0; j < dims[1]; ++j)
+        for (int i = 0; i < dims[0]; ++i) {
+          const std::array<int, 3> node{i, j, k};
+          Vec3 x;
+          for (int d = 0; d < 3; ++d) x[d] = lo[d] + (node[d] - kGhost + (c == d ? 0.0 : 0.5)) * h;
+          u.push_back(velocity(c, x));
+          force.push_back(stress(c, x));
+        }
+    const std::vector<double> zero(u.size(), 0.0);
+    out.put_vector(u);
+    out.put_vector(force);
+    out.put_vector(zero);  // exchange K
+    out.put_vector(zero);  // K U_p
+  }
+  std::vector<double> p, alpha_cells;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        p.push_back(0.0);
+        alpha_cells.push_back(alpha(Vec3{lo.x + (i + 0.5) * h, lo.y + (j + 0.5) * h, lo.z + (k + 0.5) * h}));
+      }
+  out.put_vector(p);
+  out.put_vector(alpha_cells);
+  out.put<std::uint8_t>(1);
+  return out.bytes();
+}
+
+// The particles see the fluid through the cell centres: a velocity, stress and void fraction
+// linear in space are interpolated exactly wherever a particle's eight cells are interior
+// (each component at a centre is the mean of its two faces, which is exact for a linear field).
+// The drag reaction is spread by the transpose of the interpolation: for one particle of
+// velocity v the force on the fluid, sum over faces V K (U_p - u), is minus beta (u_f(x) - v)
+// to rounding, also against the walls, where the interpolation takes only interior faces.
+TEST(UniformGrid, ParticlesSeeLinearFlowExactlyAndTheExchangeIsItsTranspose) {
+  const std::string script =
+      "atom_style sphere\nboundary f f p\nregion box block 0 0.012 0 0.010 0 0.008\ncreate_box 1 box\n"
+      "fluid_grid uniform cell 0.002\n";
+  ScriptRunner runner;
+  runner.run(script);
+  Simulation& sim = runner.interpreter().simulation();
+  FluidGrid& grid = *sim.fluid;
+  grid.setup(sim.domain, Vec3{});
+  // z is periodic: the fields are linear in x and y only there.
+  const auto velocity = [](int c, const Vec3& x) { return 0.01 * (c + 1) + 3.0 * x.x - 2.0 * c * x.y; };
+  const auto stress = [](int c, const Vec3& x) { return 50.0 * (c - 1) + 900.0 * x.y - 400.0 * x.x; };
+  const auto alpha = [](const Vec3& x) { return 0.5 + 20.0 * x.x + 10.0 * x.y; };
+  grid.restore_state(grid_state({6, 5, 4}, 0.002, Vec3{}, velocity, stress, alpha));
+  // Centres between the centres of the second and the second last cells in x and y.
+  std::vector<CoupledParticle> inside{
+      CoupledParticle{Vec3{0.0031, 0.0042, 0.0013}, Vec3{}, 0.001},
+      CoupledParticle{Vec3{0.0088, 0.0030, 0.0079}, Vec3{}, 0.001},
+      CoupledParticle{Vec3{0.0060, 0.0069, 0.0040}, Vec3{}, 0.001},
+  };
+  std::vector<FluidGrid::AtParticle> at;
+  grid.interpolate(inside, at);
+  for (std::size_t i = 0; i < inside.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(at[i].velocity[c], velocity(c, inside[i].x), 1e-15)
+          << "particle " << i << " component " << c;
+      EXPECT_NEAR(at[i].stress[c], stress(c, inside[i].x), 1e-12) << "particle " << i << " component " << c;
+    }
+    EXPECT_NEAR(at[i].void_fraction, alpha(inside[i].x), 1e-15) << "particle " << i;
+  }
+  // One particle at a time, inside and against the walls at x = 0, y = 0 and y = 0.010.
+  const std::vector<Vec3> places{inside[0].x, Vec3{0.0004, 0.0006, 0.0011}, Vec3{0.0035, 0.0097, 0.0077},
+                                 Vec3{0.0117, 0.0021, 0.0049}};
+  for (const Vec3& place : places) {
+    const std::vector<CoupledParticle> one{CoupledParticle{place, Vec3{0.002, -0.001, 0.0005}, 0.001}};
+    grid.interpolate(one, at, FluidGrid::Gather::Drag);
+    const double beta = 2.5e-4;
+    grid.set_exchange(one, {beta});
+    const Vec3 on_particle = beta * (at[0].velocity - one[0].v);
+    const Vec3 on_fluid = grid.exchange_force_on_fluid();
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(on_fluid[c], -on_particle[c], 1e-14 * norm(on_particle))
+          << "at x " << place.x << " component " << c;
+  }
 }
 
 // The pressure solver reports failure with the step and the residual.
