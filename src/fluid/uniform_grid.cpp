@@ -1364,56 +1364,66 @@ class UniformGrid final : public FluidGrid {
     return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
   }
 
-  /// The cell-centre value of component c of a face field: the mean of the cell's two faces
-  /// along c, or, for a cell against a fixed box face, its one interior face (so the weights
-  /// reach only faces that are unknowns, and the exchange spread with them is all felt by the
-  /// fluid); across a periodic box face the last cell's hi face is the first face.
-  /// Into lane `lane` of the interleaved centre_ field.
-  void centre_values(int c, const std::vector<double>& field, std::size_t lane) const {
+  /// The lo and hi faces along c of the cells of row (j, k) (along x), as pointers that step by
+  /// one cell along the row, for a face field of component c = 1 or 2. The cell-centre value of
+  /// the component is the mean of the two: for a cell against a fixed box face both are its
+  /// one interior face (so the weights reach only faces that are unknowns, and the exchange
+  /// spread with them is all felt by the fluid); across a periodic box face the last cell's hi
+  /// face is the first face.
+  struct RowFaces {
+    const double *lo, *hi;
+  };
+  [[nodiscard]] RowFaces row_faces(int c, const std::vector<double>& field, int j, int k) const {
     const bool periodic = faces_[2 * c].kind == FaceKind::Periodic;
     const std::size_t up = strides(c)[c];
-    const int n = n_[c];
+    const int n = n_[c], along = c == 1 ? j : k;
+    const double* f = field.data() + index(c, kGhost, j + kGhost, k + kGhost);
+    RowFaces faces{f, f + up};
+    if (periodic && along == n - 1) faces.hi = f - static_cast<std::size_t>(n - 1) * up;
+    if (!periodic && along == 0) faces.lo = faces.hi;
+    if (!periodic && along == n - 1) faces.hi = faces.lo;
+    return faces;
+  }
+
+  /// Lanes 0 to 2 (or 4 to 6) of one row of centre_ from the face field `u` of every
+  /// component: the cell-centre values of row_faces, along x from the row's x faces `x` (the
+  /// first and last cells as row_faces says); lane 3 (or 7) from `fourth`.
+  void centre_row(const std::array<std::vector<double>, 3>& u, const double* fourth, int j, int k,
+                  double* out) const {
     const auto nx = static_cast<std::size_t>(n_[0]);
-    double* out_all = centre_.data() + lane;
+    const double* x = u[0].data() + index(0, kGhost, j + kGhost, k + kGhost);
+    const RowFaces y = row_faces(1, u[1], j, k), z = row_faces(2, u[2], j, k);
+    for (std::size_t i = 0; i < nx; ++i) {
+      double* cell = out + kCentreWidth * i;
+      cell[0] = 0.5 * (x[i] + x[i + 1]);
+      cell[1] = 0.5 * (y.lo[i] + y.hi[i]);
+      cell[2] = 0.5 * (z.lo[i] + z.hi[i]);
+      cell[3] = fourth == nullptr ? 0.0 : fourth[i];
+    }
+    const std::size_t last = nx - 1;
+    if (faces_[0].kind == FaceKind::Periodic) {
+      out[kCentreWidth * last] = 0.5 * (x[last] + x[0]);
+    } else {
+      out[0] = x[1];
+      out[kCentreWidth * last] = x[last];
+    }
+  }
+
+  /// centre_ for what `interpolate` gathers, row by row: per cell the centre velocity (lanes 0
+  /// to 2) and alpha_f (lane 3), and the centre stress div T - grad p' (lanes 4 to 6, 7 zero).
+  void set_centre_fields(Gather what) const {
+    centre_.resize(kCentreWidth * cells());
     for (int k = 0; k < n_[2]; ++k)
       for (int j = 0; j < n_[1]; ++j) {
-        const double* f = field.data() + index(c, kGhost, j + kGhost, k + kGhost);  // lo faces
-        double* out = out_all + kCentreWidth * cell_index({0, j, k});
-        if (c == 0) {
-          for (std::size_t i = 1; i + 1 < nx; ++i) out[kCentreWidth * i] = 0.5 * (f[i] + f[i + 1]);
-          const std::size_t last = nx - 1;
-          if (periodic) {
-            out[0] = 0.5 * (f[0] + f[nx == 1 ? 0 : 1]);
-            if (nx > 1) out[kCentreWidth * last] = 0.5 * (f[last] + f[0]);
-          } else {
-            out[0] = f[1];
-            out[kCentreWidth * last] = f[last];
-          }
-          continue;
-        }
-        const int along = c == 1 ? j : k;
-        const double *lo = f, *hi = f + up;
-        if (periodic && along == n - 1) hi = f - static_cast<std::size_t>(n - 1) * up;
-        if (!periodic && along == 0) lo = hi;
-        if (!periodic && along == n - 1) hi = lo;
-        for (std::size_t i = 0; i < nx; ++i) out[kCentreWidth * i] = 0.5 * (lo[i] + hi[i]);
+        const std::size_t row = cell_index({0, j, k});
+        double* out = centre_.data() + kCentreWidth * row;
+        centre_row(u_, alpha_.data() + row, j, k, out);
+        if (what != Gather::Drag) centre_row(stress_, nullptr, j, k, out + 4);
       }
   }
 
-  /// centre_ for what `interpolate` gathers: per cell the centre velocity (lanes 0 to 2) and
-  /// alpha_f (lane 3), and the centre stress div T - grad p' (lanes 4 to 6).
-  void set_centre_fields(Gather what) const {
-    centre_.resize(kCentreWidth * cells());
-    for (int c = 0; c < 3; ++c) {
-      centre_values(c, u_[c], static_cast<std::size_t>(c));
-      if (what != Gather::Drag) centre_values(c, stress_[c], static_cast<std::size_t>(4 + c));
-    }
-    // (Lane 7 stays zero from the first resize.)
-    for (std::size_t i = 0; i < cells(); ++i) centre_[kCentreWidth * i + 3] = alpha_[i];
-  }
-
   /// The exchange sums on the faces from those on the cells (cell_exchange_: K, K U_p per cell):
-  /// each face takes the share of each of its two cells that centre_values gives the face, so
+  /// each face takes the share of each of its two cells that row_faces and centre_row give the face, so
   /// that the spread is the exact transpose of the interpolation (and the exchange conserves
   /// momentum). Faces on a fixed box face, and a periodic direction's hi face (its lo face
   /// again), take none.
@@ -1470,8 +1480,14 @@ class UniformGrid final : public FluidGrid {
   /// 1 / (4 r^3). Without a branch (which side of the sphere the plane falls is a coin toss):
   /// zeta clamped to [-r, r] gives exactly 0 at -r, and the selection exactly 1 from r on.
   static double sphere_fraction_below(double zeta, double r, double inverse_4r3) {
-    const double z = std::min(std::max(zeta, -r), r);
-    return select(zeta >= r, 1.0, (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3);
+    // The values below are made on every path: the compiler would otherwise branch on zeta
+    // against r (for the clamp and around the fraction), and mispredict half the time.
+    double above_low = std::max(zeta, -r);
+    asm("" : "+x"(above_low));
+    const double z = select(above_low > r, r, above_low);
+    double fraction = (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3;
+    asm("" : "+x"(fraction));
+    return select(zeta >= r, 1.0, fraction);
   }
 
   std::array<int, 3> n_{};
