@@ -92,17 +92,19 @@ std::vector<double> transform_matrix(int n, fftw_r2r_kind kind) {
   return matrix;
 }
 
-/// out[i] = sum_q coefficient[q] in[q step + i] for i < length: `terms` rows of `in`, `step`
-/// apart, combined into one. Each output is summed over q in order from +0, so every
-/// instruction-set clone gives the same bits; 16 (then 4) outputs are kept in registers while q
-/// runs.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
-    const double* __restrict coefficient, std::size_t terms, const double* __restrict in, std::size_t step,
-    double* __restrict out, std::size_t length) {
+/// combine_rows with the number of terms known at compile time (Terms > 0: the loop over them
+/// unrolls, with no exit to mispredict at every row piece; the preconditioner's transforms make
+/// about two thousand such calls per fluid step) or not (Terms = 0: `terms`).
+template <std::size_t Terms>
+[[gnu::always_inline]] inline void combine_rows_kernel(const double* __restrict coefficient,
+                                                       std::size_t terms, const double* __restrict in,
+                                                       std::size_t step, double* __restrict out,
+                                                       std::size_t length) {
+  const std::size_t count = Terms > 0 ? Terms : terms;
   std::size_t i = 0;
   for (; i + 16 <= length; i += 16) {
     Lane4 s0{}, s1{}, s2{}, s3{};
-    for (std::size_t q = 0; q < terms; ++q) {
+    for (std::size_t q = 0; q < count; ++q) {
       const double c = coefficient[q];
       const double* source = in + q * step + i;
       s0 += c * load4(source);
@@ -117,13 +119,44 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
   }
   for (; i + 4 <= length; i += 4) {
     Lane4 s0{};
-    for (std::size_t q = 0; q < terms; ++q) s0 += coefficient[q] * load4(in + q * step + i);
+    for (std::size_t q = 0; q < count; ++q) s0 += coefficient[q] * load4(in + q * step + i);
     store4(out + i, s0);
   }
   for (; i < length; ++i) {
     double sum = 0.0;
-    for (std::size_t q = 0; q < terms; ++q) sum += coefficient[q] * in[q * step + i];
+    for (std::size_t q = 0; q < count; ++q) sum += coefficient[q] * in[q * step + i];
     out[i] = sum;
+  }
+}
+
+/// out[i] = sum_q coefficient[q] in[q step + i] for i < length: `terms` rows of `in`, `step`
+/// apart, combined into one. Each output is summed over q in order from +0, so every
+/// instruction-set clone (and every count of terms) gives the same bits; 16 (then 4) outputs
+/// are kept in registers while q runs.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
+    const double* __restrict coefficient, std::size_t terms, const double* __restrict in, std::size_t step,
+    double* __restrict out, std::size_t length) {
+  switch (terms) {
+#define TALUS_COMBINE_ROWS_CASE(N) \
+  case N: return combine_rows_kernel<N>(coefficient, terms, in, step, out, length);
+    TALUS_COMBINE_ROWS_CASE(1)
+    TALUS_COMBINE_ROWS_CASE(2)
+    TALUS_COMBINE_ROWS_CASE(3)
+    TALUS_COMBINE_ROWS_CASE(4)
+    TALUS_COMBINE_ROWS_CASE(5)
+    TALUS_COMBINE_ROWS_CASE(6)
+    TALUS_COMBINE_ROWS_CASE(7)
+    TALUS_COMBINE_ROWS_CASE(8)
+    TALUS_COMBINE_ROWS_CASE(9)
+    TALUS_COMBINE_ROWS_CASE(10)
+    TALUS_COMBINE_ROWS_CASE(11)
+    TALUS_COMBINE_ROWS_CASE(12)
+    TALUS_COMBINE_ROWS_CASE(13)
+    TALUS_COMBINE_ROWS_CASE(14)
+    TALUS_COMBINE_ROWS_CASE(15)
+    TALUS_COMBINE_ROWS_CASE(16)
+#undef TALUS_COMBINE_ROWS_CASE
+    default: return combine_rows_kernel<0>(coefficient, terms, in, step, out, length);
   }
 }
 
