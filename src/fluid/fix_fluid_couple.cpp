@@ -161,7 +161,7 @@ class FixFluidCouple : public Fix {
       case 6: return drag_on_particles_[static_cast<int>(index - 4)];
       case 7:
       case 8:
-      case 9: return drag_on_fluid_[static_cast<int>(index - 7)];
+      case 9: return drag_on_fluid(sim)[static_cast<int>(index - 7)];
       case 10: return last_.cfl;
       case 11:
       case 12:
@@ -200,7 +200,7 @@ class FixFluidCouple : public Fix {
     out.put(last_.cfl);
     out.put(clamped_);
     out.put(drag_on_particles_);
-    out.put(drag_on_fluid_);
+    out.put(drag_on_fluid(sim));
     out.put(total_on_particles_);
     return out.bytes();
   }
@@ -220,12 +220,24 @@ class FixFluidCouple : public Fix {
     clamped_ = in.get<long long>();
     drag_on_particles_ = in.get<Vec3>();
     drag_on_fluid_ = in.get<Vec3>();
+    drag_on_fluid_pending_ = false;
     total_on_particles_ = in.get<Vec3>();
     in.finish();
     if (force_.size() != owner_index_.size()) in.corrupt();
   }
 
  private:
+  /// The drag's reaction on the fluid after the last fluid step (f_ID[7..9]), summed over the
+  /// fluid the first time it is asked for: the exchange and the velocity it is made of change
+  /// only at the next fluid step.
+  const Vec3& drag_on_fluid(const Simulation& sim) const {
+    if (drag_on_fluid_pending_) {
+      drag_on_fluid_ = sim.fluid->exchange_force_on_fluid();
+      drag_on_fluid_pending_ = false;
+    }
+    return drag_on_fluid_;
+  }
+
   /// The ids of the group's particles, in memory order, into `ids` (its memory reused).
   void group_ids(const ParticleStore& p, std::vector<std::int64_t>& ids) const {
     ids.clear();
@@ -307,7 +319,7 @@ class FixFluidCouple : public Fix {
                              format_number("%.3g", last_.cfl) + " at step " + std::to_string(sim.step));
         warned_cfl_ = true;
       }
-      drag_on_fluid_ = fluid.exchange_force_on_fluid();
+      drag_on_fluid_pending_ = true;  // summed when asked for (the fluid stays as it is until then)
       fluid.interpolate(particles, at, FluidGrid::Gather::Stress);
     }
     force_.assign(p.size(), Vec3{});
@@ -375,7 +387,9 @@ class FixFluidCouple : public Fix {
   double last_fluid_time_ = 0.0;           ///< simulated time of the fluid state
   FluidStepReport last_;
   long long clamped_ = 0;
-  Vec3 drag_on_particles_, drag_on_fluid_, total_on_particles_;
+  Vec3 drag_on_particles_, total_on_particles_;
+  mutable Vec3 drag_on_fluid_;                  ///< see drag_on_fluid()
+  mutable bool drag_on_fluid_pending_ = false;  ///< drag_on_fluid_ is of an earlier fluid step
   long long fluid_steps_ = 0, iterations_ = 0, max_iterations_ = 0, max_clamped_ = 0;
   double max_cfl_ = 0.0;
   double coupling_seconds_ = 0.0;  ///< wall time spent coupling since the last run report

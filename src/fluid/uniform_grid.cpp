@@ -43,8 +43,8 @@ namespace {
 
 /// Ghost layers around every staggered array (linear upwind reaches two nodes back).
 constexpr int kGhost = 2;
-/// Doubles per cell in the interleaved centre fields the particles gather from: velocity,
-/// alpha_f, stress (div T - grad p'), 0.
+/// Doubles per cell in the interleaved centre fields the particles gather from: velocity, 0,
+/// stress (div T - grad p'), 0.
 constexpr std::size_t kCentreWidth = 8;
 /// Doubles per cell in the cell exchange sums: K, K U_p.
 constexpr std::size_t kCellExchangeWidth = 4;
@@ -462,6 +462,7 @@ class UniformGrid final : public FluidGrid {
     }
     // The stencils follow the face conditions.
     stencil_cache_.clear();
+    centre_fields_changed();
     set_boundary_faces(u_);
     fill_ghosts(u_);
   }
@@ -511,9 +512,13 @@ class UniformGrid final : public FluidGrid {
     for (std::size_t i = begin; i < end; ++i) {
       AtParticle& at = out[i];
       const ParticleStencil& stencil = cached_stencil(particles, i);
-      const Lane4 flow = gather4(field, stencil, 0);  // velocity and alpha_f
+      const Lane4 flow = gather4(field, stencil, 0);
       at.velocity = Vec3{flow[0], flow[1], flow[2]};
-      if (what != Gather::Stress) at.void_fraction = flow[3];
+      if (what != Gather::Stress) {
+        std::array<double, 8> a;
+        for (int m = 0; m < 8; ++m) a[m] = stencil.weight[m] * alpha_[stencil.cell[m]];
+        at.void_fraction = ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+      }
       if (what != Gather::Drag) {
         const Lane4 stress = gather4(field, stencil, 4);
         at.stress = Vec3{stress[0], stress[1], stress[2]};
@@ -547,6 +552,7 @@ class UniformGrid final : public FluidGrid {
   }
 
   FluidStepReport advance(double dt, long long step) override {
+    centre_fields_changed();
     FluidStepReport report;
     const double rho = settings_.density, nu = settings_.viscosity / rho;
     const bool model_a = settings_.model == FluidModel::A;
@@ -790,6 +796,7 @@ class UniformGrid final : public FluidGrid {
   }
 
   void restore_state(const std::string& bytes) override {
+    centre_fields_changed();
     StateReader in(bytes, "the fluid state in the restart file");
     for (int d = 0; d < 3; ++d)
       if (in.get<std::int32_t>() != n_[d])
@@ -1388,8 +1395,7 @@ class UniformGrid final : public FluidGrid {
   /// Lanes 0 to 2 (or 4 to 6) of one row of centre_ from the face field `u` of every
   /// component: the cell-centre values of row_faces, along x from the row's x faces `x` (the
   /// first and last cells as row_faces says); lane 3 (or 7) from `fourth`.
-  void centre_row(const std::array<std::vector<double>, 3>& u, const double* fourth, int j, int k,
-                  double* out) const {
+  void centre_row(const std::array<std::vector<double>, 3>& u, int j, int k, double* out) const {
     const auto nx = static_cast<std::size_t>(n_[0]);
     const double* x = u[0].data() + index(0, kGhost, j + kGhost, k + kGhost);
     const RowFaces y = row_faces(1, u[1], j, k), z = row_faces(2, u[2], j, k);
@@ -1398,7 +1404,6 @@ class UniformGrid final : public FluidGrid {
       cell[0] = 0.5 * (x[i] + x[i + 1]);
       cell[1] = 0.5 * (y.lo[i] + y.hi[i]);
       cell[2] = 0.5 * (z.lo[i] + z.hi[i]);
-      cell[3] = fourth == nullptr ? 0.0 : fourth[i];
     }
     const std::size_t last = nx - 1;
     if (faces_[0].kind == FaceKind::Periodic) {
@@ -1410,17 +1415,24 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// centre_ for what `interpolate` gathers, row by row: per cell the centre velocity (lanes 0
-  /// to 2) and alpha_f (lane 3), and the centre stress div T - grad p' (lanes 4 to 6, 7 zero).
+  /// to 2) and the centre stress div T - grad p' (lanes 4 to 6; lanes 3 and 7 stay zero). Both
+  /// change only when the fluid does, so each is made once per fluid state: the velocity that
+  /// the interpolation after a fluid step made serves the next coupling's first one.
   void set_centre_fields(Gather what) const {
+    const bool velocity = !centre_velocity_current_, stress = what != Gather::Drag && !centre_stress_current_;
+    if (!velocity && !stress) return;
     centre_.resize(kCentreWidth * cells());
     for (int k = 0; k < n_[2]; ++k)
       for (int j = 0; j < n_[1]; ++j) {
-        const std::size_t row = cell_index({0, j, k});
-        double* out = centre_.data() + kCentreWidth * row;
-        centre_row(u_, alpha_.data() + row, j, k, out);
-        if (what != Gather::Drag) centre_row(stress_, nullptr, j, k, out + 4);
+        double* out = centre_.data() + kCentreWidth * cell_index({0, j, k});
+        if (velocity) centre_row(u_, j, k, out);
+        if (stress) centre_row(stress_, j, k, out + 4);
       }
+    centre_velocity_current_ = true;
+    centre_stress_current_ = centre_stress_current_ || stress;
   }
+  /// The fluid's velocity or stress changed: centre_ must be made again.
+  void centre_fields_changed() { centre_velocity_current_ = centre_stress_current_ = false; }
 
   /// The exchange sums on the faces from those on the cells (cell_exchange_: K, K U_p per cell):
   /// each face takes the share of each of its two cells that row_faces and centre_row give the face, so
@@ -1515,6 +1527,8 @@ class UniformGrid final : public FluidGrid {
   /// Interleaved cell fields (kCentreWidth per cell) for interpolate(), and the exchange sums
   /// K, K U_p per cell (kCellExchangeWidth per cell) for set_exchange().
   mutable std::vector<double> centre_;
+  mutable bool centre_velocity_current_ = false,
+               centre_stress_current_ = false;  ///< centre_ is of u_, stress_
   std::vector<double> cell_exchange_;
   Vec3 kinetic_energy_;
 };
