@@ -122,13 +122,6 @@ inline int wrap_index(int i, int n) {
   return ((i % n) + n) % n;
 }
 
-/// floor(x) as an int for |x| < 2^31, by truncation and a correction below zero: no call, no
-/// branch (the baseline x86-64 target has no rounding instruction for std::floor).
-inline int floor_to_int(double x) {
-  const int truncated = static_cast<int>(x);
-  return truncated - static_cast<int>(x < static_cast<double>(truncated));
-}
-
 /// A face's neighbours along one direction d, as pointers that move with it along a row: the
 /// same component two and one nodes back and ahead, and the four d-faces around it.
 struct Neighbours {
@@ -1328,16 +1321,24 @@ class UniformGrid final : public FluidGrid {
     std::array<std::array<double, 2>, 3> share{}, weight{};
     const double r = 0.5 * particle.diameter;
     const double inverse_4r3 = 1.0 / (4.0 * r * r * r);
+    // The three axes side by side (lane 3 idle), without a branch: where the plane falls is a
+    // coin toss for a branch predictor.
+    using Int4 = std::int32_t __attribute__((vector_size(16)));
+    const Lane4 centre{particle.x.x, particle.x.y, particle.x.z, 0.0}, lower{lo_.x, lo_.y, lo_.z, 0.0};
+    const Lane4 position = (centre - lower) * inv_h_;
+    const Lane4 truncated = __builtin_convertvector(__builtin_convertvector(position, Int4), Lane4);
+    // floor by truncation and a correction below zero (the baseline x86-64 target has no
+    // rounding instruction); |position| < 2^31 cells.
+    const Lane4 home = position < truncated ? truncated - 1.0 : truncated;
+    // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
+    const Lane4 plane = position - home >= 0.5 ? home + 1.0 : home;
+    const Lane4 below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
+    const Lane4 t = (position - plane) + 0.5;  // the lower cell's centre is at plane - 1/2
+    const Int4 plane_index = __builtin_convertvector(plane, Int4);
     for (int d = 0; d < 3; ++d) {
-      const double position = (particle.x[d] - lo_[d]) * inv_h_;
-      const int home = floor_to_int(position);
-      // The plane nearest the centre; the sphere (r <= h / 2) crosses at most that one.
-      const int plane = home + static_cast<int>(position - home >= 0.5);  // branch-free: a coin toss
-      const double below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
-      const double t = (position - plane) + 0.5;  // the lower cell's centre is at plane - 1/2
-      cell[d] = {plane - 1, plane};
-      share[d] = {below, 1.0 - below};
-      weight[d] = {1.0 - t, t};
+      cell[d] = {plane_index[d] - 1, plane_index[d]};
+      share[d] = {below[d], 1.0 - below[d]};
+      weight[d] = {1.0 - t[d], t[d]};
       for (int side = 0; side < 2; ++side) {
         int& c = cell[d][side];
         if (faces_[2 * d].kind == FaceKind::Periodic) {
@@ -1348,7 +1349,7 @@ class UniformGrid final : public FluidGrid {
         }
       }
     }
-    const std::size_t nx = static_cast<std::size_t>(n_[0]), plane = nx * static_cast<std::size_t>(n_[1]);
+    const std::size_t nx = static_cast<std::size_t>(n_[0]), layer = nx * static_cast<std::size_t>(n_[1]);
     int m = 0;
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) {
@@ -1356,7 +1357,7 @@ class UniformGrid final : public FluidGrid {
         const std::size_t row =
             static_cast<std::size_t>(cell[0][a]) + nx * static_cast<std::size_t>(cell[1][b]);
         for (int e = 0; e < 2; ++e, ++m) {
-          out.cell[m] = static_cast<std::uint32_t>(row + plane * static_cast<std::size_t>(cell[2][e]));
+          out.cell[m] = static_cast<std::uint32_t>(row + layer * static_cast<std::size_t>(cell[2][e]));
           out.volume[m] = share_xy * share[2][e] * volume;  // +0 where the sphere does not reach
           out.weight[m] = weight_xy * weight[2][e];
         }
@@ -1488,18 +1489,15 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// Fraction of a sphere of radius r on the low side of a plane at signed distance zeta from
-  /// its centre: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r; inverse_4r3 is
-  /// 1 / (4 r^3). Without a branch (which side of the sphere the plane falls is a coin toss):
-  /// zeta clamped to [-r, r] gives exactly 0 at -r, and the selection exactly 1 from r on.
-  static double sphere_fraction_below(double zeta, double r, double inverse_4r3) {
-    // The values below are made on every path: the compiler would otherwise branch on zeta
-    // against r (for the clamp and around the fraction), and mispredict half the time.
-    double above_low = std::max(zeta, -r);
-    asm("" : "+x"(above_low));
-    const double z = select(above_low > r, r, above_low);
-    double fraction = (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3;
-    asm("" : "+x"(fraction));
-    return select(zeta >= r, 1.0, fraction);
+  /// its centre, per lane: (zeta + r)^2 (2r - zeta) / (4 r^3), 0 below -r and 1 above r;
+  /// inverse_4r3 is 1 / (4 r^3). zeta clamped to [-r, r] gives exactly 0 at -r, and the
+  /// selection exactly 1 from r on (lane-wise selections, no branch).
+  static Lane4 sphere_fraction_below(Lane4 zeta, double r, double inverse_4r3) {
+    const Lane4 zero{};
+    const Lane4 above_low = zeta < -r ? zero - r : zeta;
+    const Lane4 z = above_low > r ? zero + r : above_low;
+    const Lane4 fraction = (z + r) * (z + r) * (2.0 * r - z) * inverse_4r3;
+    return zeta >= r ? zero + 1.0 : fraction;
   }
 
   std::array<int, 3> n_{};
