@@ -43,8 +43,8 @@ namespace {
 
 /// Ghost layers around every staggered array (linear upwind reaches two nodes back).
 constexpr int kGhost = 2;
-/// Doubles per cell in the interleaved centre fields the particles gather from: velocity, 0,
-/// stress (div T - grad p'), 0.
+/// Doubles per cell in the interleaved centre fields the particles gather from: velocity,
+/// alpha_f, stress (div T - grad p'), 0.
 constexpr std::size_t kCentreWidth = 8;
 /// Doubles per cell in the cell exchange sums: K, K U_p.
 constexpr std::size_t kCellExchangeWidth = 4;
@@ -505,17 +505,16 @@ class UniformGrid final : public FluidGrid {
     for (std::size_t i = begin; i < end; ++i) {
       AtParticle& at = out[i];
       const ParticleStencil& stencil = cached_stencil(particles, i);
-      const Lane4 flow = gather4(field, stencil, 0);
+      if (what == Gather::Drag) {
+        const Lane4 flow = gather4(field, stencil);  // velocity and alpha_f
+        at.velocity = Vec3{flow[0], flow[1], flow[2]};
+        at.void_fraction = flow[3];
+        continue;
+      }
+      const auto [flow, stress] = gather8(field, stencil);
       at.velocity = Vec3{flow[0], flow[1], flow[2]};
-      if (what != Gather::Stress) {
-        std::array<double, 8> a;
-        for (int m = 0; m < 8; ++m) a[m] = stencil.weight[m] * alpha_[stencil.cell[m]];
-        at.void_fraction = ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-      }
-      if (what != Gather::Drag) {
-        const Lane4 stress = gather4(field, stencil, 4);
-        at.stress = Vec3{stress[0], stress[1], stress[2]};
-      }
+      if (what == Gather::All) at.void_fraction = flow[3];
+      at.stress = Vec3{stress[0], stress[1], stress[2]};
     }
   }
 
@@ -1364,12 +1363,23 @@ class UniformGrid final : public FluidGrid {
       }
   }
 
-  /// sum_m w_m field[cell_m] of the four doubles at `offset` in each cell's entry of an
-  /// interleaved cell field (kCentreWidth doubles per cell), added pairwise (three adds deep).
-  static Lane4 gather4(const double* field, const ParticleStencil& s, std::size_t offset) {
+  /// sum_m w_m field[cell_m] of the first four doubles of each cell's entry in an interleaved
+  /// cell field (kCentreWidth doubles per cell), added pairwise (three adds deep).
+  static Lane4 gather4(const double* field, const ParticleStencil& s) {
     std::array<Lane4, 8> a;
-    for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * load4(field + kCentreWidth * s.cell[m] + offset);
+    for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * load4(field + kCentreWidth * s.cell[m]);
     return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  }
+  /// gather4 of the first and the second four doubles of each entry (nodes and weights loaded once).
+  static std::pair<Lane4, Lane4> gather8(const double* field, const ParticleStencil& s) {
+    std::array<Lane4, 8> a, b;
+    for (int m = 0; m < 8; ++m) {
+      const double* cell = field + kCentreWidth * s.cell[m];
+      a[m] = s.weight[m] * load4(cell);
+      b[m] = s.weight[m] * load4(cell + 4);
+    }
+    return {((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])),
+            ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]))};
   }
 
   /// The lo and hi faces along c of the cells of row (j, k) (along x), as pointers that step by
@@ -1416,18 +1426,24 @@ class UniformGrid final : public FluidGrid {
   }
 
   /// centre_ for what `interpolate` gathers, row by row: per cell the centre velocity (lanes 0
-  /// to 2) and the centre stress div T - grad p' (lanes 4 to 6; lanes 3 and 7 stay zero). Both
-  /// change only when the fluid does, so each is made once per fluid state: the velocity that
-  /// the interpolation after a fluid step made serves the next coupling's first one.
+  /// to 2), alpha_f (lane 3) and the centre stress div T - grad p' (lanes 4 to 6; lane 7 stays
+  /// zero). Velocity and stress change only when the fluid does, so each is made once per
+  /// fluid state: the velocity that the interpolation after a fluid step made serves the next
+  /// coupling's first one, which takes the new alpha_f.
   void set_centre_fields(Gather what) const {
     const bool velocity = !centre_velocity_current_, stress = what != Gather::Drag && !centre_stress_current_;
-    if (!velocity && !stress) return;
+    const bool alpha = what != Gather::Stress;  // alpha_ is another at every coupling
+    if (!velocity && !stress && !alpha) return;
     centre_.resize(kCentreWidth * cells());
     for (int k = 0; k < n_[2]; ++k)
       for (int j = 0; j < n_[1]; ++j) {
-        double* out = centre_.data() + kCentreWidth * cell_index({0, j, k});
+        const std::size_t row = cell_index({0, j, k});
+        double* out = centre_.data() + kCentreWidth * row;
         if (velocity) centre_row(u_, j, k, out);
         if (stress) centre_row(stress_, j, k, out + 4);
+        if (alpha)
+          for (std::size_t i = 0; i < static_cast<std::size_t>(n_[0]); ++i)
+            out[kCentreWidth * i + 3] = alpha_[row + i];
       }
     centre_velocity_current_ = true;
     centre_stress_current_ = centre_stress_current_ || stress;
