@@ -157,7 +157,7 @@ inline void add_direction_terms(const Neighbours& n, const double* u, int i, dou
 /// the row's first face, the neighbours along x, y and z, and the number of faces.
 struct PredictorRow {
   const double *u, *alpha_face, *exchange, *exchange_velocity;
-  double *viscous, *star, *coefficient, *correction;
+  double *viscous, *star, *coefficient, *correction;  ///< viscous: mu lap u, into the stress field
   Neighbours nx, ny, nz;
   int count;
 };
@@ -259,14 +259,14 @@ __attribute__((target_clones("avx2", "default"))) void divergence_row(
 
 /// The corrector on a run of interior faces (UniformGrid::advance): grad p' = (p_above -
 /// p_below) / h, u = u* - c grad p' (c: the predictor's `correction`), and the stress force
-/// density div T - grad p' for the particles.
+/// density div T - grad p' for the particles (`stress` holds div T = mu lap u on entry).
 __attribute__((target_clones("avx2", "default"))) void correct_faces(
     double* __restrict u, double* __restrict stress, const double* __restrict star,
-    const double* __restrict correction, const double* __restrict viscous, const double* __restrict above,
-    const double* __restrict below, double inv_h, int count) {
+    const double* __restrict correction, const double* __restrict above, const double* __restrict below,
+    double inv_h, int count) {
   for (int m = 0; m < count; ++m) {
     const double g = (above[m] - below[m]) * inv_h;
-    stress[m] = viscous[m] - g;
+    stress[m] -= g;  // the predictor left mu lap u there
     u[m] = star[m] - correction[m] * g;
   }
 }
@@ -392,7 +392,7 @@ class UniformGrid final : public FluidGrid {
     for (int c = 0; c < 3; ++c) {
       for (int d = 0; d < 3; ++d) dims_[c][d] = n_[d] + (c == d ? 1 : 0) + 2 * kGhost;
       const std::size_t size = static_cast<std::size_t>(dims_[c][0]) * dims_[c][1] * dims_[c][2];
-      for (auto* field : {&u_[c], &star_[c], &exchange_[c], &exchange_velocity_[c], &stress_[c], &viscous_[c],
+      for (auto* field : {&u_[c], &star_[c], &exchange_[c], &exchange_velocity_[c], &stress_[c],
                           &coefficient_[c], &correction_[c], &alpha_face_[c]})
         field->assign(size, 0.0);
     }
@@ -584,7 +584,7 @@ class UniformGrid final : public FluidGrid {
         // The row's arrays from its first face.
         predict_row<C, ModelA>(
             {u, alpha_face_[C].data() + row, exchange_[C].data() + row, exchange_velocity_[C].data() + row,
-             viscous_[C].data() + row, star_[C].data() + row, coefficient_[C].data() + row,
+             stress_[C].data() + row, star_[C].data() + row, coefficient_[C].data() + row,
              correction_[C].data() + row, n[0], n[1], n[2], last - first + 1},
             constants);
       });
@@ -661,7 +661,6 @@ class UniformGrid final : public FluidGrid {
       const double* star = star_[c].data();
       const double* correction = correction_[c].data();
       double* stress_out = stress_[c].data();
-      const double* viscous = viscous_[c].data();
       double* u = u_[c].data();
       // grad p' on face (i, j, k) (padded) of component c, whose number along c is `along`.
       auto boundary_gradient = [&](int i, int j, int k, int along) {
@@ -695,14 +694,14 @@ class UniformGrid final : public FluidGrid {
             const std::array<int, 3> face{first + i, j, k};
             const double* above =
                 p_.data() + cell_index({face[0] - kGhost, face[1] - kGhost, face[2] - kGhost});
-            correct_faces(u + at, stress_out + at, star + at, correction + at, viscous + at, above,
-                          above - cell_step, inv_h_, inner_last - inner_first + 1);
+            correct_faces(u + at, stress_out + at, star + at, correction + at, above, above - cell_step,
+                          inv_h_, inner_last - inner_first + 1);
             i = inner_last;
             continue;
           }
           const std::array<int, 3> ijk{first + i, j, k};
           const double gradient = boundary_gradient(ijk[0], ijk[1], ijk[2], ijk[c] - kGhost);
-          stress_out[at] = viscous[at] - gradient;
+          stress_out[at] -= gradient;  // mu lap u from the predictor
           u[at] = star[at] - correction[at] * gradient;
         }
       });
@@ -1521,10 +1520,11 @@ class UniformGrid final : public FluidGrid {
   std::array<bool, 6> inside_box_{};  ///< per face: a face of a region grid inside the box
   Vec3 gravity_periodic_, gravity_hydrostatic_, top_;
   std::array<std::array<int, 3>, 3> dims_{};
-  /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, div T - grad p', mu lap u,
-  /// the corrector's c (u = u* - c grad p') and the pressure equation's coefficient alpha c.
-  std::array<std::vector<double>, 3> u_, star_, exchange_, exchange_velocity_, stress_, viscous_,
-      coefficient_, correction_, alpha_face_;
+  /// Per component, padded: velocity, predicted velocity, exchange K, K U_p, div T - grad p' (mu
+  /// lap u between the predictor and the corrector), the corrector's c (u = u* - c grad p') and
+  /// the pressure equation's coefficient alpha c.
+  std::array<std::vector<double>, 3> u_, star_, exchange_, exchange_velocity_, stress_, coefficient_,
+      correction_, alpha_face_;
   std::vector<double> alpha_, alpha_next_, p_;
   bool have_alpha_ = false;
   std::unique_ptr<PoissonFft> fft_;
