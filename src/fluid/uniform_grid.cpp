@@ -469,6 +469,15 @@ class UniformGrid final : public FluidGrid {
         if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
     } else {
       if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+      // The stencils of the moved particles first, over the threads when there are several
+      // (each slot is its own); then their volumes added on one thread, in order.
+      constexpr std::size_t kBlock = 64;
+      const std::size_t n = particles.size(), blocks = (n + kBlock - 1) / kBlock;
+      if (team_threads(static_cast<std::ptrdiff_t>(blocks), 4) > 1)
+        parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
+          const std::size_t begin = static_cast<std::size_t>(b) * kBlock, end = std::min(n, begin + kBlock);
+          for (std::size_t i = begin; i < end; ++i) (void)cached_stencil(particles, i);
+        });
       add_divided_volumes(particles, solid.data());
     }
     const long long clamped =
