@@ -48,6 +48,8 @@ constexpr int kGhost = 2;
 constexpr std::size_t kCentreWidth = 8;
 /// Doubles per cell in the cell exchange sums: K, K U_p.
 constexpr std::size_t kCellExchangeWidth = 4;
+/// Particles per block when particle passes are split over the threads.
+constexpr std::size_t kParticleBlock = 64;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
 /// Fewest blocks of kSumBlock cells for which a cell loop is split over the threads: below
@@ -471,11 +473,11 @@ class UniformGrid final : public FluidGrid {
       if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
       // The stencils of the moved particles first, over the threads when there are several
       // (each slot is its own); then their volumes added on one thread, in order.
-      constexpr std::size_t kBlock = 64;
-      const std::size_t n = particles.size(), blocks = (n + kBlock - 1) / kBlock;
+      const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
       if (team_threads(static_cast<std::ptrdiff_t>(blocks), 4) > 1)
         parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
-          const std::size_t begin = static_cast<std::size_t>(b) * kBlock, end = std::min(n, begin + kBlock);
+          const std::size_t begin = static_cast<std::size_t>(b) * kParticleBlock,
+                            end = std::min(n, begin + kParticleBlock);
           for (std::size_t i = begin; i < end; ++i) (void)cached_stencil(particles, i);
         });
       add_divided_volumes(particles, solid.data());
@@ -496,12 +498,11 @@ class UniformGrid final : public FluidGrid {
     out.resize(particles.size());
     if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
     set_centre_fields(what);
-    // Blocks of 64 particles over the threads (each particle's result is its own).
-    constexpr std::size_t kBlock = 64;
-    const std::size_t n = particles.size(), blocks = (n + kBlock - 1) / kBlock;
+    // Blocks of particles over the threads (each particle's result is its own).
+    const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
     parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
-      const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
-      gather_at_particles(particles, out, what, begin, std::min(n, begin + kBlock));
+      const std::size_t begin = static_cast<std::size_t>(b) * kParticleBlock;
+      gather_at_particles(particles, out, what, begin, std::min(n, begin + kParticleBlock));
     });
   }
 
@@ -1371,12 +1372,16 @@ class UniformGrid final : public FluidGrid {
       }
   }
 
+  /// The eight terms of a gather added pairwise (three adds deep rather than a chain of eight).
+  static Lane4 pairwise_sum(const std::array<Lane4, 8>& a) {
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  }
   /// sum_m w_m field[cell_m] of the first four doubles of each cell's entry in an interleaved
-  /// cell field (kCentreWidth doubles per cell), added pairwise (three adds deep).
+  /// cell field (kCentreWidth doubles per cell), added pairwise.
   static Lane4 gather4(const double* field, const ParticleStencil& s) {
     std::array<Lane4, 8> a;
     for (int m = 0; m < 8; ++m) a[m] = s.weight[m] * load4(field + kCentreWidth * s.cell[m]);
-    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    return pairwise_sum(a);
   }
   /// gather4 of the first and the second four doubles of each entry (nodes and weights loaded once).
   static std::pair<Lane4, Lane4> gather8(const double* field, const ParticleStencil& s) {
@@ -1386,8 +1391,7 @@ class UniformGrid final : public FluidGrid {
       a[m] = s.weight[m] * load4(cell);
       b[m] = s.weight[m] * load4(cell + 4);
     }
-    return {((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])),
-            ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]))};
+    return {pairwise_sum(a), pairwise_sum(b)};
   }
 
   /// The lo and hi faces along c of the cells of row (j, k) (along x), as pointers that step by
