@@ -470,7 +470,7 @@ class UniformGrid final : public FluidGrid {
       for (const auto& particle : particles)
         if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
     } else {
-      if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+      fit_stencil_cache(particles.size());
       // The stencils of the moved particles first, over the threads when there are several
       // (each slot is its own); then their volumes added on one thread, in order.
       const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
@@ -496,7 +496,7 @@ class UniformGrid final : public FluidGrid {
   void interpolate(const std::vector<CoupledParticle>& particles, std::vector<AtParticle>& out,
                    Gather what) const override {
     out.resize(particles.size());
-    if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+    fit_stencil_cache(particles.size());
     set_centre_fields(what);
     // Blocks of particles over the threads (each particle's result is its own).
     const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
@@ -529,7 +529,7 @@ class UniformGrid final : public FluidGrid {
   }
 
   void set_exchange(const std::vector<CoupledParticle>& particles, const std::vector<double>& beta) override {
-    if (stencil_cache_.size() != particles.size()) stencil_cache_.resize(particles.size());
+    fit_stencil_cache(particles.size());
     cell_exchange_.assign(kCellExchangeWidth * cells(), 0.0);
     spread_exchange(particles, beta);
     faces_from_cells();
@@ -1282,8 +1282,13 @@ class UniformGrid final : public FluidGrid {
     std::array<double, 8> volume{};  ///< solid volume given to each cell (m3)
   };
 
+  /// One cache slot per particle of the set a pass works on (a slot whose particle moved or
+  /// changed is made again when it is used).
+  void fit_stencil_cache(std::size_t count) const {
+    if (stencil_cache_.size() != count) stencil_cache_.resize(count);
+  }
   /// The stencil of particles[i], from the cache when the particle has not moved since it was
-  /// made (the cache is sized by the caller; each slot is written by one thread).
+  /// made (the cache is fitted by the caller; each slot is written by one thread).
   [[nodiscard]] const ParticleStencil& cached_stencil(const std::vector<CoupledParticle>& particles,
                                                       std::size_t i) const {
     ParticleStencil& cached = stencil_cache_[i];
