@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -228,10 +229,12 @@ constexpr std::size_t kContactCost = 3;
 constexpr std::size_t kParticleCost = 1;
 
 /// The rows of each thread for the Hertz pair loop, list.row_split[0..threads]: contiguous,
-/// with about even work (pairs + kContactCost x contacts + kParticleCost x particles), the
-/// contacts counted in the previous evaluation's lists (each in increasing pair order, the
-/// threads' lists one after the other). After a rebuild renumbered the pairs the count is only
-/// an estimate: the split moves work between the threads, never a result.
+/// with work (pairs + kContactCost x contacts + kParticleCost x particles) in proportion to
+/// the threads' speeds (list.thread_speed: even on a quiet machine), the contacts counted in
+/// the previous evaluation's lists (each in increasing pair order, the threads' lists one after
+/// the other). After a rebuild renumbered the pairs the count is only an estimate: the split
+/// moves work between the threads, never a result. Each thread's work goes to
+/// list.thread_work, for the speeds after the evaluation.
 void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) {
   std::vector<ContactScratch>& scratch = list.contact_scratch;
   if (scratch.size() < threads) scratch.resize(threads);
@@ -254,8 +257,15 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
   split.assign(threads + 1, static_cast<std::size_t>(n));
   split[0] = 0;
   const std::size_t total = cost_below(n);
+  // Shares in proportion to the threads' speeds (even until they are measured).
+  std::vector<double>& speed = list.thread_speed;
+  if (speed.size() != threads) speed.assign(threads, 1.0);
+  double speed_total = 0.0;
+  for (const double s : speed) speed_total += s;
+  double speed_below = 0.0;
   for (std::size_t t = 1; t < threads; ++t) {
-    const std::size_t target = total * t / threads;
+    speed_below += speed[t - 1];
+    const auto target = static_cast<std::size_t>(static_cast<double>(total) * (speed_below / speed_total));
     // The first row whose cost before it reaches the target.
     std::ptrdiff_t lo = static_cast<std::ptrdiff_t>(split[t - 1]), hi = n;
     while (lo < hi) {
@@ -268,6 +278,14 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
     split[t] = static_cast<std::size_t>(lo);
   }
   list.contact_lists = threads;
+  list.thread_work.resize(threads);
+  list.thread_busy.assign(threads, 0.0);
+  std::size_t work_below = 0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    const std::size_t work_to = cost_below(static_cast<std::ptrdiff_t>(split[t + 1]));
+    list.thread_work[t] = static_cast<double>(work_to - work_below);
+    work_below = work_to;
+  }
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
@@ -283,7 +301,9 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
 /// A thread's contacts are its own rows' pairs, whose particles and history it touched in the
 /// step before: evaluating another thread's share would pass those cache lines between the
 /// cores. The rows are split so that their work (pairs, contacts of the previous evaluation,
-/// particles) is even (hertz_row_split), and the integrator takes the same split.
+/// particles) is in proportion to the speed each thread showed in the steps before (its work
+/// over the time it was busy, not waiting at a barrier: hertz_row_split and
+/// NeighborList::update_thread_speeds), and the integrator takes the same split.
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
 /// number of threads and any split.
@@ -307,12 +327,22 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
                end = static_cast<std::ptrdiff_t>(list.row_split[thread + 1]);
     ContactScratch& scratch = list.contact_scratch[thread];
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
+    // The time this thread is busy, between the barriers (update_thread_speeds).
+    using Clock = std::chrono::steady_clock;
+    const bool timed = team > 1;
+    Clock::time_point started = timed ? Clock::now() : Clock::time_point{};
+    double busy = 0.0;
+    auto barrier = [&] {
+      if (timed) busy += std::chrono::duration<double>(Clock::now() - started).count();
+      member.barrier();
+      if (timed) started = Clock::now();
+    };
 
     // 1. 1/m of the range's particles as the contacts see them (0 for a frozen one).
     double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
     for (std::ptrdiff_t k = begin; k < end; ++k)
       contact_inverse_mass[k] = P.inv_mass[k] * static_cast<double>(1 - P.frozen[k]);
-    member.barrier();  // a contact's partner may be in another thread's rows
+    barrier();  // a contact's partner may be in another thread's rows
 
     // 2. Which pairs touch, listed; contacts that just opened have their history and results
     // cleared. Then the list, eight at a time.
@@ -391,7 +421,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       evaluate_blocks(std::false_type{});
     }
 
-    member.barrier();  // every pair's result is in
+    barrier();  // every pair's result is in
     // 3. Each particle of the range: the pairs where it is first, from this thread's list of
     // contacts (in row order), then those where it is second (pairs not in contact hold zero;
     // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
@@ -427,7 +457,10 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       P.torque[k] += torque;
       if ((P.mask[k] & body_bit) && !P.frozen[k]) P.f[k] += P.mass[k] * acceleration;
     }
+    if (timed)
+      list.thread_busy[thread] = busy + std::chrono::duration<double>(Clock::now() - started).count();
   });
+  list.update_thread_speeds();
 }
 
 template <NormalModel Normal>

@@ -87,6 +87,23 @@ std::vector<SavedContact> NeighborList::saved_contacts() const {
   return contacts;
 }
 
+// A core that runs slower for a while (another process on it) so takes a smaller share of the
+// rows; the shares move a little each step, not with every hiccup. Equal shares would leave the
+// faster thread waiting at every barrier.
+void NeighborList::update_thread_speeds() {
+  const std::size_t threads = thread_speed.size();
+  if (threads < 2 || thread_busy.size() != threads || thread_work.size() != threads) return;
+  double mean = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    if (!(thread_busy[t] > 0.0) || !(thread_work[t] > 0.0)) return;
+    mean += thread_work[t] / thread_busy[t] / static_cast<double>(threads);
+  }
+  for (std::size_t t = 0; t < threads; ++t) {
+    const double relative = std::clamp(thread_work[t] / thread_busy[t] / mean, 0.25, 4.0);
+    thread_speed[t] = (1.0 - kSpeedUpdate) * thread_speed[t] + kSpeedUpdate * relative;
+  }
+}
+
 std::size_t NeighborList::touching_count() const {
   return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
 }

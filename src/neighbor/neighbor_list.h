@@ -103,6 +103,17 @@ class NeighborList {
   std::size_t contact_lists = 0;
   /// The Hertz pair loop's rows per thread: thread t has [row_split[t], row_split[t+1]).
   std::vector<std::size_t> row_split;
+  /// The pair loop's balance between threads whose cores run at different speeds (another
+  /// process on one of them): per thread, the work of its rows in the last evaluation (in
+  /// hertz_row_split's units), the seconds it was busy with them (not waiting at a barrier),
+  /// and its speed relative to the others, smoothed over the steps, which weights its share of
+  /// the next split. Only how the work is shared depends on it, never a result.
+  std::vector<double> thread_work, thread_busy, thread_speed;
+  /// Folds each thread's speed in the last evaluation (thread_work / thread_busy, relative to
+  /// the mean over the threads, within 1/4 and 4) into thread_speed with weight kSpeedUpdate.
+  /// Nothing is learnt from an evaluation in which a thread had no work or no time.
+  void update_thread_speeds();
+  static constexpr double kSpeedUpdate = 0.1;
   /// Thread `thread` of `threads`' share of n particles for the per-particle loops next to the
   /// pair loop (the integrator's): its rows in the pair loop when that split is for n
   /// particles and this many threads, so that each thread integrates the particles whose forces

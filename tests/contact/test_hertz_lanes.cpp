@@ -136,19 +136,31 @@ TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
 }
 
 // The threads' rows: contiguous, covering every particle, with even work (pairs, 3 x contacts,
-// particles) to a few percent; the integrator's share follows them only when they are for
-// its particle and thread counts.
+// particles) to a few percent while the threads are equally fast, and three times the work
+// for a thread three times as fast; the integrator's share follows them only when they are
+// for its particle and thread counts. The pair loop measures the threads' speeds.
 TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
   testing::ScriptRunner runner;
   runner.run(
       collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
   Simulation& sim = runner.interpreter().simulation();
+  NeighborList& list = sim.neighbors;
   const int before = omp_get_max_threads();
   omp_set_num_threads(2);
-  sim.pair->compute_from_zero(sim);  // the split from the last step's contacts, then this one's
-  sim.pair->compute_from_zero(sim);
+  auto evaluate_at_speeds = [&](std::vector<double> speeds) {
+    sim.pair->compute_from_zero(sim);  // the split from the last step's contacts, then this one's
+    list.thread_speed = std::move(speeds);
+    sim.pair->compute_from_zero(sim);
+  };
+  evaluate_at_speeds({1.0, 3.0});
+  // Measured: both threads had work and time, and the speeds moved from the values set.
+  ASSERT_EQ(list.thread_busy.size(), 2u);
+  EXPECT_GT(list.thread_busy[0], 0.0);
+  EXPECT_GT(list.thread_busy[1], 0.0);
+  EXPECT_NE(list.thread_speed, (std::vector<double>{1.0, 3.0}));
+  const std::size_t fast_second = list.row_split[1];
+  evaluate_at_speeds({1.0, 1.0});
   omp_set_num_threads(before);
-  const NeighborList& list = sim.neighbors;
   const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
   ASSERT_EQ(list.row_split.size(), 3u);
   EXPECT_EQ(list.row_split[0], 0u);
@@ -164,6 +176,8 @@ TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
   };
   const double first = work(0, middle), second = work(middle, static_cast<std::size_t>(n));
   EXPECT_NEAR(first / second, 1.0, 0.05) << "rows 0.." << middle << " of " << n;
+  EXPECT_NEAR(work(0, fast_second) / work(fast_second, static_cast<std::size_t>(n)), 1.0 / 3.0, 0.05 / 3.0)
+      << "rows 0.." << fast_second << " of " << n << " at speeds 1 and 3";
   // Not the equal slabs (the pile's rows hold more contacts than the base's).
   EXPECT_GT(std::abs(static_cast<double>(middle) - 0.5 * static_cast<double>(n)), 20.0);
   EXPECT_EQ(list.particle_share(0, 2, n), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{0, middle}));

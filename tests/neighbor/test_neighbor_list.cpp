@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <vector>
 
 #include "neighbor/neighbor_list.h"
 
@@ -96,6 +97,36 @@ TEST(NeighborList, SpatialOrderGroupsNearbyParticles) {
   ASSERT_EQ(order.size(), 4u);
   // All four share y and z; along x the bins are 0, 0, 1, 4 (width 2): memory order by x.
   EXPECT_EQ(order, (std::vector<std::uint32_t>{0, 1, 2, 3}));
+}
+
+// The pair loop's thread speeds: each thread's work per busy second relative to the mean over
+// the threads (here 10/1 and 10/2 against their mean 7.5: 4/3 and 2/3), folded in with weight
+// kSpeedUpdate (0.1); a relative speed is kept within 1/4 and 4; a thread without work or
+// time teaches nothing.
+TEST(NeighborList, ThreadSpeedsFollowWorkPerBusySecond) {
+  NeighborList list;
+  list.thread_speed = {1.0, 1.0};
+  list.thread_work = {10.0, 10.0};
+  list.thread_busy = {1.0, 2.0};
+  list.update_thread_speeds();
+  EXPECT_NEAR(list.thread_speed[0], 0.9 + 0.1 * 4.0 / 3.0, 1e-15);
+  EXPECT_NEAR(list.thread_speed[1], 0.9 + 0.1 * 2.0 / 3.0, 1e-15);
+  list.thread_speed = {1.0, 1.0};
+  list.thread_work = {1000.0, 1.0};
+  list.thread_busy = {1.0, 1.0};
+  list.update_thread_speeds();
+  EXPECT_NEAR(list.thread_speed[0], 0.9 + 0.1 * 1000.0 / 500.5, 1e-15);
+  EXPECT_NEAR(list.thread_speed[1], 0.9 + 0.1 * 0.25, 1e-15);
+  list.thread_speed = {1.0, 1.0};
+  list.thread_busy = {1.0, 0.0};
+  list.update_thread_speeds();
+  EXPECT_EQ(list.thread_speed, (std::vector<double>{1.0, 1.0}));
+  // Many steps at the same speeds converge to them, relative to their mean (1.2 and 0.8).
+  list.thread_work = {12.0, 8.0};
+  list.thread_busy = {1.0, 1.0};
+  for (int step = 0; step < 400; ++step) list.update_thread_speeds();
+  EXPECT_NEAR(list.thread_speed[0], 1.2, 1e-12);
+  EXPECT_NEAR(list.thread_speed[1], 0.8, 1e-12);
 }
 
 }  // namespace
