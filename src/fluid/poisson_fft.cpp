@@ -7,6 +7,7 @@
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 #include "core/lane4.h"
 
@@ -92,38 +93,77 @@ std::vector<double> transform_matrix(int n, fftw_r2r_kind kind) {
   return matrix;
 }
 
+/// Eight floats side by side (one AVX register): the single-precision preconditioner's lanes.
+using Lane8f = float __attribute__((vector_size(32)));
+
+/// 32 bytes of T side by side (Lane4 or Lane8f), loaded and stored at any alignment.
+template <class T>
+struct Wide;
+template <>
+struct Wide<double> {
+  using Vector = Lane4;
+};
+template <>
+struct Wide<float> {
+  using Vector = Lane8f;
+};
+template <class T>
+inline typename Wide<T>::Vector load_wide(const T* p) {
+  typename Wide<T>::Vector v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class T>
+inline void store_wide(T* p, typename Wide<T>::Vector v) {
+  __builtin_memcpy(p, &v, sizeof v);
+}
+
 /// combine_rows with the number of terms known at compile time (Terms > 0: the loop over them
 /// unrolls, with no exit to mispredict at every row piece; the preconditioner's transforms make
 /// about two thousand such calls per fluid step) or not (Terms = 0: `terms`).
-template <std::size_t Terms>
-[[gnu::always_inline]] inline void combine_rows_kernel(const double* __restrict coefficient,
-                                                       std::size_t terms, const double* __restrict in,
-                                                       std::size_t step, double* __restrict out,
-                                                       std::size_t length) {
+template <class T, std::size_t Terms>
+[[gnu::always_inline]] inline void combine_rows_kernel(const T* __restrict coefficient, std::size_t terms,
+                                                       const T* __restrict in, std::size_t step,
+                                                       T* __restrict out, std::size_t length) {
+  using Vector = typename Wide<T>::Vector;
+  constexpr std::size_t lanes = sizeof(Vector) / sizeof(T);
   const std::size_t count = Terms > 0 ? Terms : terms;
   std::size_t i = 0;
-  for (; i + 16 <= length; i += 16) {
-    Lane4 s0{}, s1{}, s2{}, s3{};
+  for (; i + 4 * lanes <= length; i += 4 * lanes) {
+    Vector s0{}, s1{}, s2{}, s3{};
     for (std::size_t q = 0; q < count; ++q) {
-      const double c = coefficient[q];
-      const double* source = in + q * step + i;
-      s0 += c * load4(source);
-      s1 += c * load4(source + 4);
-      s2 += c * load4(source + 8);
-      s3 += c * load4(source + 12);
+      const T c = coefficient[q];
+      const T* source = in + q * step + i;
+      s0 += c * load_wide(source);
+      s1 += c * load_wide(source + lanes);
+      s2 += c * load_wide(source + 2 * lanes);
+      s3 += c * load_wide(source + 3 * lanes);
     }
-    store4(out + i, s0);
-    store4(out + i + 4, s1);
-    store4(out + i + 8, s2);
-    store4(out + i + 12, s3);
+    store_wide(out + i, s0);
+    store_wide(out + i + lanes, s1);
+    store_wide(out + i + 2 * lanes, s2);
+    store_wide(out + i + 3 * lanes, s3);
   }
-  for (; i + 4 <= length; i += 4) {
-    Lane4 s0{};
-    for (std::size_t q = 0; q < count; ++q) s0 += coefficient[q] * load4(in + q * step + i);
-    store4(out + i, s0);
+  for (; i + lanes <= length; i += lanes) {
+    Vector s0{};
+    for (std::size_t q = 0; q < count; ++q) s0 += coefficient[q] * load_wide(in + q * step + i);
+    store_wide(out + i, s0);
+  }
+  if constexpr (std::is_same_v<T, float>) {
+    // Four floats at a time (an SSE register) before the last few.
+    using Quarter = float __attribute__((vector_size(16)));
+    for (; i + 4 <= length; i += 4) {
+      Quarter s0{};
+      for (std::size_t q = 0; q < count; ++q) {
+        Quarter v;
+        __builtin_memcpy(&v, in + q * step + i, sizeof v);
+        s0 += coefficient[q] * v;
+      }
+      __builtin_memcpy(out + i, &s0, sizeof s0);
+    }
   }
   for (; i < length; ++i) {
-    double sum = 0.0;
+    T sum = 0;
     for (std::size_t q = 0; q < count; ++q) sum += coefficient[q] * in[q * step + i];
     out[i] = sum;
   }
@@ -131,14 +171,15 @@ template <std::size_t Terms>
 
 /// out[i] = sum_q coefficient[q] in[q step + i] for i < length: `terms` rows of `in`, `step`
 /// apart, combined into one. Each output is summed over q in order from +0, so every
-/// instruction-set clone (and every count of terms) gives the same bits; 16 (then 4) outputs
-/// are kept in registers while q runs.
+/// instruction-set clone (and every count of terms) gives the same bits; 16 doubles or 32
+/// floats (then 4 or 8) are kept in registers while q runs.
+template <class T>
 __attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
-    const double* __restrict coefficient, std::size_t terms, const double* __restrict in, std::size_t step,
-    double* __restrict out, std::size_t length) {
+    const T* __restrict coefficient, std::size_t terms, const T* __restrict in, std::size_t step,
+    T* __restrict out, std::size_t length) {
   switch (terms) {
 #define TALUS_COMBINE_ROWS_CASE(N) \
-  case N: return combine_rows_kernel<N>(coefficient, terms, in, step, out, length);
+  case N: return combine_rows_kernel<T, N>(coefficient, terms, in, step, out, length);
     TALUS_COMBINE_ROWS_CASE(1)
     TALUS_COMBINE_ROWS_CASE(2)
     TALUS_COMBINE_ROWS_CASE(3)
@@ -156,16 +197,17 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void combine_rows(
     TALUS_COMBINE_ROWS_CASE(15)
     TALUS_COMBINE_ROWS_CASE(16)
 #undef TALUS_COMBINE_ROWS_CASE
-    default: return combine_rows_kernel<0>(coefficient, terms, in, step, out, length);
+    default: return combine_rows_kernel<T, 0>(coefficient, terms, in, step, out, length);
   }
 }
 
 /// out = in transposed: in has `rows` rows of `columns` values, out `columns` rows of `rows`;
 /// by tiles of 4 x 4 (both sides touch four lines at a time).
-void transpose(const double* __restrict in, std::size_t columns, std::size_t rows, double* __restrict out) {
+template <class T>
+void transpose(const T* __restrict in, std::size_t columns, std::size_t rows, T* __restrict out) {
   std::size_t r = 0;
   for (; r + 4 <= rows; r += 4) {
-    const double* __restrict source = in + r * columns;
+    const T* __restrict source = in + r * columns;
     std::size_t c = 0;
     for (; c + 4 <= columns; c += 4)
       for (std::size_t a = 0; a < 4; ++a)
@@ -178,10 +220,11 @@ void transpose(const double* __restrict in, std::size_t columns, std::size_t row
 }
 
 /// (a, b) = (a + b, a - b), n values in place.
-__attribute__((target_clones("avx2", "default"))) void fold_rows(double* __restrict a, double* __restrict b,
+template <class T>
+__attribute__((target_clones("avx2", "default"))) void fold_rows(T* __restrict a, T* __restrict b,
                                                                  std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
-    const double sum = a[i] + b[i], difference = a[i] - b[i];
+    const T sum = a[i] + b[i], difference = a[i] - b[i];
     a[i] = sum;
     b[i] = difference;
   }
@@ -189,11 +232,26 @@ __attribute__((target_clones("avx2", "default"))) void fold_rows(double* __restr
 
 /// out[(o m + p) S + i] = sum_q matrix[p][q] in[(o m + q) S + i] for o < outer, p < m, i < S:
 /// the m x m matrix applied along a direction of stride S, `outer` blocks of m S values.
-void apply_along(const double* matrix, std::size_t m, std::size_t stride, std::size_t outer, const double* in,
-                 double* out) {
+template <class T>
+void apply_along(const T* matrix, std::size_t m, std::size_t stride, std::size_t outer, const T* in, T* out) {
   for (std::size_t o = 0; o < outer; ++o)
     for (std::size_t p = 0; p < m; ++p)
       combine_rows(matrix + p * m, m, in + o * m * stride, stride, out + (o * m + p) * stride, stride);
+}
+
+/// The coefficients of a transform in the precision of the values they combine.
+template <class T>
+const std::vector<T>& in_precision(const std::vector<double>& coefficients,
+                                   const std::vector<float>& single) {
+  if constexpr (std::is_same_v<T, double>)
+    return coefficients;
+  else
+    return single;
+}
+
+/// A copy rounded to float.
+std::vector<float> rounded_to_single(const std::vector<double>& values) {
+  return {values.begin(), values.end()};
 }
 
 }  // namespace
@@ -220,6 +278,8 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
   dense_ = line_axis_ == 0 && cells[1] <= kDenseLimit && cells[2] <= kDenseLimit;
   if (dense_) {
     dense_work_.assign(size_, 0.0);
+    single_.assign(size_, 0.0f);
+    single_work_.assign(size_, 0.0f);
     // Folded by the rows' mirror symmetry: the cosines between two zero-gradient ends, and the
     // periodic transforms; the other end pairs take FFTW's transforms as matrices.
     for (int t = 0; t < 2; ++t) {
@@ -228,9 +288,17 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
       const auto at = static_cast<std::size_t>(t);
       if (cosine || end[0] == PressureEnd::Periodic) {
         folded_[at] = folded_transform(cells[t + 1], !cosine);
+        for (auto& output : folded_[at].outputs)
+          output.coefficients_single = rounded_to_single(output.coefficients);
+        for (auto& slot : folded_[at].slots) {
+          slot.even_single = rounded_to_single(slot.even);
+          slot.odd_single = rounded_to_single(slot.odd);
+        }
       } else {
         dense_forward_[at] = transform_matrix(cells[t + 1], axes[at + 1].forward);
         dense_backward_[at] = transform_matrix(cells[t + 1], axes[at + 1].backward);
+        dense_forward_single_[at] = rounded_to_single(dense_forward_[at]);
+        dense_backward_single_[at] = rounded_to_single(dense_backward_[at]);
       }
     }
   }
@@ -331,6 +399,10 @@ PoissonFft::PoissonFft(std::array<int, 3> cells, double h, std::array<std::array
         elimination_[i * modes_ + mode] = previous;
       }
     }
+  if (dense_transforms()) {
+    elimination_single_ = rounded_to_single(elimination_);
+    pivot_inverse_single_ = rounded_to_single(pivot_inverse_);
+  }
 }
 
 void PoissonFft::solve(std::vector<double>& values) {
@@ -362,7 +434,7 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
     // the middle row), row r >= upper the difference of the pair j = n - 1 - r: even k from
     // the first, odd k from the second (the middle row's cosine is zero).
     for (std::size_t k = 0; k < n; ++k) {
-      FoldedTransform::Output out{k, k % 2 == 0 ? 0 : upper, {}};
+      FoldedTransform::Output out{k, k % 2 == 0 ? 0 : upper, {}, {}};
       if (k % 2 == 0)
         for (std::size_t j = 0; j < upper; ++j) out.coefficients.push_back(2.0 * cosine(k, j));
       else
@@ -374,7 +446,7 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
     t.even = {0, 2};
     t.odd = {1, 2};
     for (std::size_t j = 0; j < (n + 1) / 2; ++j) {
-      FoldedTransform::Slot slot{j, j < n / 2 ? n - 1 - j : j, {}, {}};
+      FoldedTransform::Slot slot{j, j < n / 2 ? n - 1 - j : j, {}, {}, {}, {}};
       for (std::size_t k = 0; k < n; k += 2) slot.even.push_back(k == 0 ? 1.0 : 2.0 * cosine(k, j));
       if (j < n / 2)
         for (std::size_t k = 1; k < n; k += 2) slot.odd.push_back(2.0 * cosine(k, j));
@@ -395,13 +467,13 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
   // first; i_k = -sum_j X_j sin(2 pi j k / n) (written at n - k) from the second.
   const std::size_t sums = n / 2 + 1;
   for (std::size_t k = 0; k <= n / 2; ++k) {
-    FoldedTransform::Output out{k, 0, {1.0}};
+    FoldedTransform::Output out{k, 0, {1.0}, {}};
     for (std::size_t j = 1; j <= m; ++j) out.coefficients.push_back(std::cos(angle(j, k)));
     if (even_count) out.coefficients.push_back(k % 2 == 0 ? 1.0 : -1.0);
     t.outputs.push_back(std::move(out));
   }
   for (std::size_t k = 1; k <= m; ++k) {
-    FoldedTransform::Output out{n - k, sums, {}};
+    FoldedTransform::Output out{n - k, sums, {}, {}};
     for (std::size_t r = sums; r < n; ++r) out.coefficients.push_back(-std::sin(angle(n - r, k)));
     t.outputs.push_back(std::move(out));
   }
@@ -412,7 +484,7 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
   t.odd = {n - m, 1};
   for (std::size_t j = 0; j <= n / 2; ++j) {
     const bool pair = j >= 1 && j <= m;
-    FoldedTransform::Slot slot{j, pair ? n - j : j, {}, {}};
+    FoldedTransform::Slot slot{j, pair ? n - j : j, {}, {}, {}, {}};
     slot.even.push_back(1.0);
     for (std::size_t k = 1; k <= n / 2; ++k)
       slot.even.push_back(even_count && k == n / 2 ? (j % 2 == 0 ? 1.0 : -1.0) : 2.0 * std::cos(angle(j, k)));
@@ -423,50 +495,57 @@ PoissonFft::FoldedTransform PoissonFft::folded_transform(int cells, bool periodi
   return t;
 }
 
-void PoissonFft::fold_forward(const FoldedTransform& t, double* in, double* out, std::size_t stride,
+template <class T>
+void PoissonFft::fold_forward(const FoldedTransform& t, T* in, T* out, std::size_t stride,
                               std::size_t outer) {
   const std::size_t n = t.n;
   for (std::size_t o = 0; o < outer; ++o) {
-    double* block = in + o * n * stride;
+    T* block = in + o * n * stride;
     // In place: the low row of each pair becomes the sum, the high row the difference.
     for (const auto& pair : t.pairs) fold_rows(block + pair[0] * stride, block + pair[1] * stride, stride);
-    for (const auto& output : t.outputs)
-      combine_rows(output.coefficients.data(), output.coefficients.size(), block + output.first * stride,
-                   stride, out + (o * n + output.row) * stride, stride);
+    for (const auto& output : t.outputs) {
+      const std::vector<T>& coefficients = in_precision<T>(output.coefficients, output.coefficients_single);
+      combine_rows(coefficients.data(), coefficients.size(), block + output.first * stride, stride,
+                   out + (o * n + output.row) * stride, stride);
+    }
   }
 }
 
-void PoissonFft::fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
+template <class T>
+void PoissonFft::fold_backward(const FoldedTransform& t, const T* in, T* out, std::size_t stride,
                                std::size_t outer) {
   const std::size_t n = t.n;
   for (std::size_t o = 0; o < outer; ++o) {
-    const double* block = in + o * n * stride;
-    double* target = out + o * n * stride;
+    const T* block = in + o * n * stride;
+    T* target = out + o * n * stride;
     for (const auto& slot : t.slots) {
+      const std::vector<T>& even = in_precision<T>(slot.even, slot.even_single);
+      const std::vector<T>& odd = in_precision<T>(slot.odd, slot.odd_single);
       // E into the low row, O into the high one, then (E + O, E - O) in place.
-      double* low = target + slot.low * stride;
-      combine_rows(slot.even.data(), slot.even.size(), block + t.even.first * stride, t.even.step * stride,
-                   low, stride);
-      if (slot.odd.empty()) continue;  // a row that mirrors onto itself
-      double* high = target + slot.high * stride;
-      combine_rows(slot.odd.data(), slot.odd.size(), block + t.odd.first * stride, t.odd.step * stride, high,
+      T* low = target + slot.low * stride;
+      combine_rows(even.data(), even.size(), block + t.even.first * stride, t.even.step * stride, low,
                    stride);
+      if (odd.empty()) continue;  // a row that mirrors onto itself
+      T* high = target + slot.high * stride;
+      combine_rows(odd.data(), odd.size(), block + t.odd.first * stride, t.odd.step * stride, high, stride);
       fold_rows(low, high, stride);
     }
   }
 }
 
-void PoissonFft::dense_transform(bool forward, double* data) {
+template <class T>
+void PoissonFft::dense_transform(bool forward, T* data, T* work) {
   const auto nx = static_cast<std::size_t>(cells_[0]), ny = static_cast<std::size_t>(cells_[1]),
              nz = static_cast<std::size_t>(cells_[2]);
   const std::array<std::size_t, 2> stride{nx, nx * ny}, outer{nz, 1}, size{ny, nz};
   // y from data into the work buffer, z back (a forward fold uses up its input).
   for (std::size_t t = 0; t < 2; ++t) {
-    double* in = t == 0 ? data : dense_work_.data();
-    double* out = t == 0 ? dense_work_.data() : data;
+    T* in = t == 0 ? data : work;
+    T* out = t == 0 ? work : data;
     if (folded_[t].n == 0)
-      apply_along((forward ? dense_forward_ : dense_backward_)[t].data(), size[t], stride[t], outer[t], in,
-                  out);
+      apply_along(forward ? in_precision<T>(dense_forward_[t], dense_forward_single_[t]).data()
+                          : in_precision<T>(dense_backward_[t], dense_backward_single_[t]).data(),
+                  size[t], stride[t], outer[t], in, out);
     else if (forward)
       fold_forward(folded_[t], in, out, stride[t], outer[t]);
     else
@@ -479,13 +558,13 @@ void PoissonFft::solve_buffer(double divisor) {
   if (dense_transforms()) {
     // The transformed lines transposed (modes side by side: the solves run across them), solved,
     // and back.
-    dense_transform(true, data);
+    dense_transform(true, data, dense_work_.data());
     const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
     double* __restrict work = dense_work_.data();
     transpose(data, length, modes, work);
     solve_lines(work, line_scale_ / divisor);
     transpose(work, modes, length, data);
-    dense_transform(false, data);
+    dense_transform(false, data, dense_work_.data());
     return;
   }
   fftw_execute(forward_.get());
@@ -499,7 +578,40 @@ void PoissonFft::solve_buffer(double divisor) {
   fftw_execute(backward_.get());
 }
 
-void PoissonFft::solve_lines(double* data, double scale) {
+namespace {
+
+/// out[i] = float(in[i] * factor), and back: in[i] = double(out[i]) * factor (vectorised clones).
+__attribute__((target_clones("avx2", "default"))) void to_single(const double* __restrict in, double factor,
+                                                                 float* __restrict out, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(in[i] * factor);
+}
+__attribute__((target_clones("avx2", "default"))) void from_single(const float* __restrict in, double factor,
+                                                                   double* __restrict out, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<double>(in[i]) * factor;
+}
+
+}  // namespace
+
+void PoissonFft::precondition_buffer(double divisor, double magnitude) {
+  if (!dense_transforms() || !(magnitude > 0.0) || !std::isfinite(magnitude)) {
+    solve_buffer(divisor);
+    return;
+  }
+  double* data = buffer_.get();
+  float* __restrict single = single_.data();
+  float* __restrict work = single_work_.data();
+  to_single(data, 1.0 / magnitude, single, size_);
+  dense_transform(true, single, work);
+  const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
+  transpose(single, length, modes, work);
+  solve_lines(work, line_scale_);
+  transpose(work, modes, length, single);
+  dense_transform(false, single, work);
+  from_single(single, magnitude / divisor, data, size_);
+}
+
+template <class T>
+void PoissonFft::solve_lines(T* data, double scale) {
   const auto length = static_cast<std::size_t>(line_length_);
   const double coupling = line_coupling_;  // 1/h^2
   if (singular_) {
@@ -507,7 +619,7 @@ void PoissonFft::solve_lines(double* data, double scale) {
     // for b of zero mean, and x is fixed up to a constant, here its zero mean. With S_i the
     // partial sums of b - mean(b): x_{i+1} = x_i - h^2 S_i. (Set aside while the elimination
     // below, which gives this line nonsense, runs over all lines.)
-    const double* line = data + line_start_[singular_mode_];
+    const T* line = data + line_start_[singular_mode_];
     singular_line_.resize(length);
     double mean = 0.0;
     for (std::size_t i = 0; i < length; ++i) mean += line[i * line_stride_] * scale;
@@ -529,36 +641,47 @@ void PoissonFft::solve_lines(double* data, double scale) {
     // them at a time.
     for (std::size_t first = 0; first < modes_; first += row_modes_)
       solve_line_row(data + line_start_[first], first, scale);
-  } else {
+  } else if constexpr (std::is_same_v<T, double>) {
     solve_lines_along_x(data, scale);
   }
   if (singular_) {
-    double* line = data + line_start_[singular_mode_];
-    for (std::size_t i = 0; i < length; ++i) line[i * line_stride_] = singular_line_[i];
+    T* line = data + line_start_[singular_mode_];
+    for (std::size_t i = 0; i < length; ++i) line[i * line_stride_] = static_cast<T>(singular_line_[i]);
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void PoissonFft::solve_line_row(double* __restrict row,
-                                                                                  std::size_t first_mode,
-                                                                                  double scale) const {
-  const auto length = static_cast<std::size_t>(line_length_);
-  const std::size_t count = row_modes_, stride = line_stride_, modes = modes_;
-  const double coupling = line_coupling_;
-  const double* __restrict inverse = pivot_inverse_.data() + first_mode;
-  const double* __restrict factor = elimination_.data() + first_mode;
+namespace {
+
+/// The Thomas solves of `count` lines side by side (PoissonFft::solve_line_row): values `stride`
+/// apart along the lines, factors `modes` apart.
+template <class T>
+__attribute__((target_clones("avx2", "default"))) void thomas_row(
+    T* __restrict row, const T* __restrict inverse, const T* __restrict factor, std::size_t count,
+    std::size_t length, std::size_t stride, std::size_t modes, T scale, T coupling) {
   for (std::size_t q = 0; q < count; ++q) row[q] = row[q] * scale * inverse[q];
   for (std::size_t i = 1; i < length; ++i) {
-    double* __restrict here = row + i * stride;
-    const double* __restrict before = here - stride;
-    const double* __restrict inverse_i = inverse + i * modes;
+    T* __restrict here = row + i * stride;
+    const T* __restrict before = here - stride;
+    const T* __restrict inverse_i = inverse + i * modes;
     for (std::size_t q = 0; q < count; ++q) here[q] = (here[q] * scale + coupling * before[q]) * inverse_i[q];
   }
   for (std::size_t i = length - 1; i-- > 0;) {
-    double* __restrict here = row + i * stride;
-    const double* __restrict after = here + stride;
-    const double* __restrict factor_i = factor + i * modes;
+    T* __restrict here = row + i * stride;
+    const T* __restrict after = here + stride;
+    const T* __restrict factor_i = factor + i * modes;
     for (std::size_t q = 0; q < count; ++q) here[q] -= factor_i[q] * after[q];
   }
+}
+
+}  // namespace
+
+template <class T>
+void PoissonFft::solve_line_row(T* row, std::size_t first_mode, double scale) const {
+  const std::vector<T>& inverse = in_precision<T>(pivot_inverse_, pivot_inverse_single_);
+  const std::vector<T>& factor = in_precision<T>(elimination_, elimination_single_);
+  thomas_row(row, inverse.data() + first_mode, factor.data() + first_mode, row_modes_,
+             static_cast<std::size_t>(line_length_), line_stride_, modes_, static_cast<T>(scale),
+             static_cast<T>(line_coupling_));
 }
 
 void PoissonFft::solve_lines_along_x(double* data, double scale) const {

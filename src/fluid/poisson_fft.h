@@ -51,6 +51,14 @@ class PoissonFft {
   /// written there by the solution divided by `divisor` (the in-place form of solve()).
   [[nodiscard]] double* buffer() { return buffer_.get(); }
   void solve_buffer(double divisor);
+  /// solve_buffer() to single precision where the transverse transforms are dense: the
+  /// transforms and line solves in float (eight lanes to an AVX register, half the memory), a
+  /// relative error of about 1e-6, for the preconditioner of the conjugate gradients (which
+  /// converge as fast with it: 9.09 against 9.08 iterations a step at tolerance 1e-6 on the
+  /// underwater benchmark, 19 and 19 at 1e-12). `magnitude` bounds the values' size (their
+  /// 2-norm, say): they go into float divided by it, so that float's range is never the limit.
+  /// Elsewhere, or for a magnitude that is zero or not finite, the same as solve_buffer().
+  void precondition_buffer(double divisor, double magnitude);
   [[nodiscard]] bool singular() const { return singular_; }
   /// Whether the transverse transforms are dense matrix products (see the header comment).
   [[nodiscard]] bool dense_transforms() const { return dense_; }
@@ -68,10 +76,12 @@ class PoissonFft {
   std::unique_ptr<double, BufferDeleter> buffer_;
   std::unique_ptr<fftw_plan_s, PlanDeleter> forward_, backward_;
   /// The line solves of the transformed field, its values first multiplied by `scale`.
-  void solve_lines(double* data, double scale);
+  template <class T>
+  void solve_lines(T* data, double scale);
   /// The Thomas solves of one row of row_modes_ lines that lie side by side (lines across x),
   /// from the row's first value and first mode.
-  void solve_line_row(double* row, std::size_t first_mode, double scale) const;
+  template <class T>
+  void solve_line_row(T* row, std::size_t first_mode, double scale) const;
   /// The Thomas solves of all lines when they run along x.
   void solve_lines_along_x(double* data, double scale) const;
 
@@ -88,16 +98,21 @@ class PoissonFft {
   double line_coupling_ = 0.0;                       ///< 1/h^2, the off-diagonal
   std::vector<std::size_t> line_start_;              ///< first index of each mode's line
   std::vector<double> elimination_, pivot_inverse_;  ///< Thomas factors c'_i and 1/pivot_i, [i * modes + m]
-  std::vector<double> singular_line_;                ///< the singular line's solution, set aside
+  std::vector<float> elimination_single_, pivot_inverse_single_;  ///< the same, rounded to float
+  std::vector<double> singular_line_;                             ///< the singular line's solution, set aside
   // Dense transverse transforms (lines along x): per transverse direction (0: y, 1: z) that is
   // not folded (below) the forward and backward matrices (row-major, [out][in]); the sizes, and
   // a work buffer.
   bool dense_ = false;
   std::array<std::vector<double>, 2> dense_forward_, dense_backward_;
+  std::array<std::vector<float>, 2> dense_forward_single_, dense_backward_single_;
   std::array<int, 3> cells_{};
   std::vector<double> dense_work_;
-  /// The forward or backward transforms along y then z of `data` (the result back in data).
-  void dense_transform(bool forward, double* data);
+  std::vector<float> single_, single_work_;  ///< precondition_buffer's field and work buffer
+  /// The forward or backward transforms along y then z of `data` (the result back in data),
+  /// through `work`.
+  template <class T>
+  void dense_transform(bool forward, T* data, T* work);
   /// A transform along one direction by matrix products folded by the mirror symmetry of its
   /// rows: the cosine transforms between two zero-gradient ends (row j mirrors onto n - 1 - j)
   /// and the periodic ones (onto n - j). Forward, the sums and differences of mirrored rows go
@@ -110,6 +125,7 @@ class PoissonFft {
     struct Output {  ///< a forward output row, from the folded rows first, first + 1, ...
       std::size_t row, first;
       std::vector<double> coefficients;
+      std::vector<float> coefficients_single;  ///< the same, rounded to float
     };
     std::vector<Output> outputs;
     struct Rows {  ///< input rows first, first + step, ... (as many as the coefficients), backward
@@ -118,16 +134,18 @@ class PoissonFft {
     Rows even, odd;  ///< the rows the two half sums run over
     struct Slot {    ///< backward: output rows low = E + O and high = E - O (one row: E)
       std::size_t low, high;
-      std::vector<double> even, odd;  ///< coefficients over the `even` and `odd` rows
+      std::vector<double> even, odd;               ///< coefficients over the `even` and `odd` rows
+      std::vector<float> even_single, odd_single;  ///< the same, rounded to float
     };
     std::vector<Slot> slots;
   };
   static FoldedTransform folded_transform(int cells, bool periodic);
   std::array<FoldedTransform, 2> folded_;  ///< y and z
   /// Forward: `in` is folded in place (its rows are sums and differences afterwards).
-  void fold_forward(const FoldedTransform& t, double* in, double* out, std::size_t stride, std::size_t outer);
-  void fold_backward(const FoldedTransform& t, const double* in, double* out, std::size_t stride,
-                     std::size_t outer);
+  template <class T>
+  void fold_forward(const FoldedTransform& t, T* in, T* out, std::size_t stride, std::size_t outer);
+  template <class T>
+  void fold_backward(const FoldedTransform& t, const T* in, T* out, std::size_t stride, std::size_t outer);
 };
 
 }  // namespace talus

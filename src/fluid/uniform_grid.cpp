@@ -1162,7 +1162,7 @@ class UniformGrid final : public FluidGrid {
     int iteration = 0;
     if (residual > target) {
       std::copy(r.begin(), r.end(), z);
-      fft_->solve_buffer(mean_coefficient);
+      fft_->precondition_buffer(mean_coefficient, residual);
       direction.assign(z, z + n);
       double rz = dot_product(r, z);
       while (iteration < settings_.max_iterations) {
@@ -1174,7 +1174,7 @@ class UniformGrid final : public FluidGrid {
           return cg_update(p_.data(), r.data(), z, direction.data(), q.data(), step_length, begin, end);
         }));
         if (residual <= target) break;
-        fft_->solve_buffer(mean_coefficient);
+        fft_->precondition_buffer(mean_coefficient, residual);
         const double rz_next = dot_product(r, z);
         const double ratio = rz_next / rz;
         rz = rz_next;

@@ -2,6 +2,7 @@
 // conditions: a random field p, r = -lap(p) by the stencil with ghost cells, solve, compare.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -148,6 +149,55 @@ TEST(PoissonFft, SolveIntoAnotherVectorWithADivisor) {
   EXPECT_EQ(r, kept);
   for (std::size_t i = 0; i < r.size(); ++i)
     EXPECT_NEAR(divided[i], direct[i] / 4.0, 1e-12 * std::abs(direct[i]) + 1e-18);
+}
+
+// The preconditioner's single-precision solve on dense cross sections (folded cosines along y,
+// folded periodic transforms along z, the unfolded matrices of other end pairs, even and odd
+// counts, the singular mode): the inverse to float's accuracy, 2e-6 of the largest value,
+// also for values far below float's range (they go in scaled by `magnitude`). On a wide cross
+// section (FFTW's transforms) it is solve_buffer(), to the bit.
+TEST(PoissonFft, SinglePrecisionPreconditionerInvertsTheLaplacianToFloatAccuracy) {
+  const double h = 0.002;
+  auto check = [&](std::array<int, 3> n, const Ends& ends, double size) {
+    PoissonFft solver(n, h, ends);
+    ASSERT_TRUE(solver.dense_transforms());
+    std::mt19937 random(11);
+    std::uniform_real_distribution<double> uniform(-size, size);
+    std::vector<double> p(static_cast<std::size_t>(n[0]) * n[1] * n[2]);
+    for (auto& value : p) value = uniform(random);
+    if (solver.singular()) {
+      double mean = 0.0;
+      for (double value : p) mean += value / static_cast<double>(p.size());
+      for (auto& value : p) value -= mean;
+    }
+    const std::vector<double> r = negative_laplacian(p, n, h, ends);
+    double norm = 0.0, largest = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      norm += r[i] * r[i];
+      largest = std::max(largest, std::abs(p[i]));
+    }
+    std::copy(r.begin(), r.end(), solver.buffer());
+    solver.precondition_buffer(2.0, std::sqrt(norm));
+    for (std::size_t i = 0; i < p.size(); ++i)
+      ASSERT_NEAR(solver.buffer()[i], 0.5 * p[i], 2e-6 * largest)
+          << "cell " << i << " of " << n[0] << " x " << n[1] << " x " << n[2];
+  };
+  check({60, 20, 5}, Ends{{{N, N}, {N, N}, {P, P}}}, 1.0);  // the benchmark's grid
+  check({60, 20, 5}, Ends{{{N, N}, {N, N}, {P, P}}}, 1e-45);
+  check({17, 7, 6}, Ends{{{D, N}, {N, N}, {P, P}}}, 3.0);
+  check({23, 8, 3}, Ends{{{N, D}, {D, N}, {N, N}}}, 1.0);   // unfolded y and z
+  check({40, 5, 4}, Ends{{{N, N}, {P, P}, {D, D}}}, 1e30);  // periodic y, odd count
+  // FFTW's transforms: the double-precision solve.
+  const std::array<int, 3> wide{40, 36, 5};
+  PoissonFft solver(wide, h, Ends{{{N, N}, {N, N}, {P, P}}});
+  ASSERT_FALSE(solver.dense_transforms());
+  std::vector<double> r(40 * 36 * 5);
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = std::sin(0.37 * static_cast<double>(i));
+  std::vector<double> expected;
+  solver.solve(r, expected, 3.0);
+  std::copy(r.begin(), r.end(), solver.buffer());
+  solver.precondition_buffer(3.0, 1.0);
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), solver.buffer()));
 }
 
 TEST(PoissonFft, OneCellAcrossAPeriodicDirection) {
