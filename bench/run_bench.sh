@@ -4,11 +4,12 @@
 #   bench/run_bench.sh [STEPS]        (default 20000 steps; the peer input runs 100000)
 #   REPS=N bench/run_bench.sh ...      (interleaved repetitions, best taken; default 2: raise it
 #                                       on a machine whose speed changes from minute to minute)
-# Prints particle-steps per second of each program, the ratios (under water / dry also from the
-# coupling timer inside each underwater run), the two-thread speed-up (dry and under water), the
-# cost per particle-step of a 4x larger case, memory per particle, and whether one and two
-# threads give the same final state to the last bit, and what two threads gain on this machine
-# for plain floating-point work (bench/core_pair_check.cpp).
+# Prints particle-steps per second of each program, the ratios (best against best, and round by
+# round; under water / dry also from the coupling timer inside each underwater run), the
+# two-thread speed-up (dry and under water), the cost per particle-step of a 4x larger case,
+# memory per particle, whether one and two threads give the same final state to the last bit,
+# and what two threads gain on this machine for plain floating-point work
+# (bench/core_pair_check.cpp).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
@@ -83,6 +84,17 @@ if [ $have_liggghts = 1 ]; then
   echo "  Talus 2 threads / LIGGGHTS: $(awk -v a="$lig_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 fi
 echo "  under water / dry, 1 thread: $(awk -v a="$w1_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
+# Round by round: the two runs of a round are seconds apart (best against best may pair a quick
+# minute with a slow one).
+round_ratios() {  # numerator-array-name denominator-array-name
+  local -n top=$1 bottom=$2
+  local out=()
+  for rep in $(seq 0 $((reps - 1))); do
+    out+=("$(awk -v a="${top[$rep]%% *}" -v b="${bottom[$rep]%% *}" 'BEGIN { printf "%.2f", a / b }')")
+  done
+  echo "${out[*]}"
+}
+echo "  under water / dry, 1 thread, round by round: $(round_ratios w1 t1)"
 # The same ratio from inside each underwater run: the coupling and the DEM alternate every 10
 # steps, so their times there see the same host, minute by minute (separate runs do not). It
 # takes the rest of the run (DEM, output, the per-step force add) to cost what the dry run does.
@@ -94,6 +106,7 @@ by_timer=()
 for rep in $(seq "$reps"); do by_timer+=("$(coupling_ratio "w1_$rep.out")"); done
 echo "  under water / dry, 1 thread, by the coupling timer of each underwater run (1 + coupling / rest): ${by_timer[*]}"
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
+echo "  Talus 2 threads / 1 thread, round by round: $(round_ratios t1 t2)"
 echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
 rss1=${t1[0]#* }; rss4=${x4[0]#* }

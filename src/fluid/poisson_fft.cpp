@@ -251,7 +251,7 @@ const std::vector<T>& in_precision(const std::vector<double>& coefficients,
 
 /// A copy rounded to float.
 std::vector<float> rounded_to_single(const std::vector<double>& values) {
-  return {values.begin(), values.end()};
+  return std::vector<float>(values.begin(), values.end());
 }
 
 }  // namespace
@@ -580,7 +580,8 @@ void PoissonFft::solve_buffer(double divisor) {
 
 namespace {
 
-/// out[i] = float(in[i] * factor), and back: in[i] = double(out[i]) * factor (vectorised clones).
+/// out[i] = float(in[i] * factor) (to_single) and out[i] = double(in[i]) * factor (from_single),
+/// each with an AVX2 clone.
 __attribute__((target_clones("avx2", "default"))) void to_single(const double* __restrict in, double factor,
                                                                  float* __restrict out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(in[i] * factor);
