@@ -556,15 +556,7 @@ void PoissonFft::dense_transform(bool forward, T* data, T* work) {
 void PoissonFft::solve_buffer(double divisor) {
   double* data = buffer_.get();
   if (dense_transforms()) {
-    // The transformed lines transposed (modes side by side: the solves run across them), solved,
-    // and back.
-    dense_transform(true, data, dense_work_.data());
-    const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
-    double* __restrict work = dense_work_.data();
-    transpose(data, length, modes, work);
-    solve_lines(work, line_scale_ / divisor);
-    transpose(work, modes, length, data);
-    dense_transform(false, data, dense_work_.data());
+    dense_solve(data, dense_work_.data(), line_scale_ / divisor);
     return;
   }
   fftw_execute(forward_.get());
@@ -602,13 +594,20 @@ void PoissonFft::precondition_buffer(double divisor, double magnitude) {
   float* __restrict single = single_.data();
   float* __restrict work = single_work_.data();
   to_single(data, 1.0 / magnitude, single, size_);
-  dense_transform(true, single, work);
-  const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
-  transpose(single, length, modes, work);
-  solve_lines(work, line_scale_);
-  transpose(work, modes, length, single);
-  dense_transform(false, single, work);
+  dense_solve(single, work, line_scale_);
   from_single(single, magnitude / divisor, data, size_);
+}
+
+template <class T>
+void PoissonFft::dense_solve(T* data, T* work, double scale) {
+  // The transformed lines transposed (modes side by side: the solves run across them), solved,
+  // and back.
+  dense_transform(true, data, work);
+  const std::size_t length = static_cast<std::size_t>(line_length_), modes = modes_;
+  transpose(data, length, modes, work);
+  solve_lines(work, scale);
+  transpose(work, modes, length, data);
+  dense_transform(false, data, work);
 }
 
 template <class T>

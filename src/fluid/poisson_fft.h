@@ -113,6 +113,10 @@ class PoissonFft {
   /// through `work`.
   template <class T>
   void dense_transform(bool forward, T* data, T* work);
+  /// The dense path's solve of `data` in place (work: a buffer of as many values), the line
+  /// solves' values first multiplied by `scale`.
+  template <class T>
+  void dense_solve(T* data, T* work, double scale);
   /// A transform along one direction by matrix products folded by the mirror symmetry of its
   /// rows: the cosine transforms between two zero-gradient ends (row j mirrors onto n - 1 - j)
   /// and the periodic ones (onto n - j). Forward, the sums and differences of mirrored rows go
