@@ -291,13 +291,15 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
 /// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region; each thread
 /// owns a contiguous range of rows (pairs by first particle) and
-///   1. sets 1/m as contacts see it for its rows' particles (then a barrier);
-///   2. finds which of its pairs touch (a branch-free compaction into its list of contacts;
+///   1. finds which of its pairs touch (a branch-free compaction into its list of contacts;
 ///      contacts that just opened have their history and results cleared) and evaluates its
 ///      contacts in blocks of eight, each pair keeping its force, lever and updated history
 ///      (then a barrier);
-///   3. sums, per particle of its rows, the pairs where the particle is first, then those where
+///   2. sums, per particle of its rows, the pairs where the particle is first, then those where
 ///      it is second (incidence list).
+/// 1/m as the contacts see it (0 for a frozen particle) is set at each build
+/// (NeighborList::contact_inverse_mass), not each step: a value written again, even the same,
+/// takes the cache line from the other cores that read it.
 /// A thread's contacts are its own rows' pairs, whose particles and history it touched in the
 /// step before: evaluating another thread's share would pass those cache lines between the
 /// cores. The rows are split so that their work (pairs, contacts of the previous evaluation,
@@ -317,7 +319,8 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
   const double dt = sim.dt;
   const auto n = static_cast<std::ptrdiff_t>(P.size());
   const int team = team_threads(n, kParallelMinimum);
-  list.contact_inverse_mass.resize(P.size());  // every entry written in phase 1
+  // Set at each build; here only when the list has not been built for these particles.
+  if (list.contact_inverse_mass.size() != P.size()) list.set_contact_inverse_mass(P);
 
   hertz_row_split(list, n, static_cast<std::size_t>(team));
 
@@ -338,13 +341,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       if (timed) started = Clock::now();
     };
 
-    // 1. 1/m of the range's particles as the contacts see them (0 for a frozen one).
-    double* __restrict contact_inverse_mass = list.contact_inverse_mass.data();
-    for (std::ptrdiff_t k = begin; k < end; ++k)
-      contact_inverse_mass[k] = P.inv_mass[k] * static_cast<double>(1 - P.frozen[k]);
-    barrier();  // a contact's partner may be in another thread's rows
-
-    // 2. Which pairs touch, listed; contacts that just opened have their history and results
+    // 1. Which pairs touch, listed; contacts that just opened have their history and results
     // cleared. Then the list, eight at a time.
     const std::size_t range = end_pair - first_pair;
     scratch.resize(range);
@@ -422,7 +419,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     }
 
     barrier();  // every pair's result is in
-    // 3. Each particle of the range: the pairs where it is first, from this thread's list of
+    // 2. Each particle of the range: the pairs where it is first, from this thread's list of
     // contacts (in row order), then those where it is second (pairs not in contact hold zero;
     // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
     std::size_t contact = 0;

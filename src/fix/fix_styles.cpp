@@ -65,9 +65,11 @@ class FixNveSphere : public Fix {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
       const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
-      verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
-                         p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
-                         sim.dt, begin, end);
+      sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+        verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                           p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
+                           sim.dt, lo, hi);
+      });
     });
   }
 
@@ -83,13 +85,15 @@ class FixNveSphere : public Fix {
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
       const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
-      for (std::ptrdiff_t piece = begin; piece < end; piece += kPiece) {
-        const std::ptrdiff_t piece_end = std::min(end, piece + kPiece);
-        verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
-                          p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
-                          dt, piece, piece_end);
-        if (follow_up) follow_up->apply(p.x.data(), piece, piece_end);
-      }
+      sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+        for (std::ptrdiff_t piece = lo; piece < hi; piece += kPiece) {
+          const std::ptrdiff_t piece_end = std::min(hi, piece + kPiece);
+          verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                            p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit,
+                            half, dt, piece, piece_end);
+          if (follow_up) follow_up->apply(p.x.data(), piece, piece_end);
+        }
+      });
     });
   }
 };

@@ -59,6 +59,9 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   std::stable_sort(dims.begin(), dims.end(),
                    [&](int a, int b) { return domain.length(a) > domain.length(b); });
   const int slow = dims[0], middle = dims[1], fast = dims[2];
+  // Within a slab of the slowest direction the frozen particles come first: the moving ones
+  // are then one range per slab, which the integrator walks while it skips the frozen
+  // (NeighborList::moving_ranges), and a slab stays one piece of memory.
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::array<long long, 3> b{};
@@ -66,7 +69,9 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
       b[d] = std::clamp(
           static_cast<long long>(std::floor((particles.x[i][d] - domain.lo[d]) / domain.length(d) * bins[d])),
           0LL, bins[d] - 1);
-    key[i] = static_cast<std::uint64_t>((b[slow] * bins[middle] + b[middle]) * bins[fast] + b[fast]);
+    const long long moving = particles.frozen[i] ? 0 : 1;
+    key[i] = static_cast<std::uint64_t>(((b[slow] * 2 + moving) * bins[middle] + b[middle]) * bins[fast] +
+                                        b[fast]);
   }
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
@@ -125,6 +130,19 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   for (const SavedContact& contact : restored_)
     saved[PairKey(contact.first, contact.second)] = {contact.shear, contact.roll};
   restored_.clear();
+
+  set_contact_inverse_mass(particles);
+  // The runs of particles that are not frozen, for the integrator.
+  moving_ranges.clear();
+  for (std::size_t i = 0; i < n;) {
+    if (particles.frozen[i]) {
+      ++i;
+      continue;
+    }
+    const std::size_t begin = i;
+    while (i < n && !particles.frozen[i]) ++i;
+    moving_ranges.emplace_back(static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(i));
+  }
 
   // 2. Bin the particles on a grid of cells no narrower than the largest contact distance.
   double r_max = 0.0;

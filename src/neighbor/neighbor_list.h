@@ -8,6 +8,7 @@
 /// when the list was rebuilt, or on where particles sit in memory.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -127,8 +128,40 @@ class NeighborList {
       return {static_cast<std::ptrdiff_t>(row_split[t]), static_cast<std::ptrdiff_t>(row_split[t + 1])};
     return {n * thread / threads, n * (thread + 1) / threads};
   }
-  /// Per particle, 1/m as the Hertz pair loop's contacts see it (0 when frozen), set each step.
+  /// The particles that are not frozen at the last build, as ranges [begin, end) in memory
+  /// order (the spatial sort makes it one range per slab). A frozen particle's x, v and omega
+  /// never change, so the integrator walks only these (moving_share).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> moving_ranges;
+  /// body(begin, end) for each piece of [begin, end) that holds particles not frozen, in
+  /// increasing order: the moving ranges within it when the list was built for n particles,
+  /// else the whole of it. (Between two builds no particle becomes frozen or stops being
+  /// frozen: the flags are set when a run starts and after particles are lost, and a build
+  /// follows both.)
+  template <class Body>
+  void for_moving(std::ptrdiff_t begin, std::ptrdiff_t end, std::ptrdiff_t n, Body&& body) const {
+    if (!built_for(static_cast<std::size_t>(n))) {
+      if (begin < end) body(begin, end);
+      return;
+    }
+    auto range = std::lower_bound(
+        moving_ranges.begin(), moving_ranges.end(), begin,
+        [](const auto& r, std::ptrdiff_t at) { return static_cast<std::ptrdiff_t>(r.second) <= at; });
+    for (; range != moving_ranges.end() && static_cast<std::ptrdiff_t>(range->first) < end; ++range) {
+      const std::ptrdiff_t lo = std::max(begin, static_cast<std::ptrdiff_t>(range->first)),
+                           hi = std::min(end, static_cast<std::ptrdiff_t>(range->second));
+      if (lo < hi) body(lo, hi);
+    }
+  }
+  /// Per particle, 1/m as the Hertz pair loop's contacts see it (0 when frozen), set at each
+  /// build (masses and frozen flags change only between runs and when particles are lost, and
+  /// a build follows both): rewritten every step, its cache lines at the threads' borders
+  /// would pass between the cores each step.
   std::vector<double> contact_inverse_mass;
+  void set_contact_inverse_mass(const ParticleStore& particles) {
+    contact_inverse_mass.resize(particles.size());
+    for (std::size_t k = 0; k < particles.size(); ++k)
+      contact_inverse_mass[k] = particles.inv_mass[k] * static_cast<double>(1 - particles.frozen[k]);
+  }
 
  private:
   std::vector<Vec3> x_at_build_;

@@ -99,6 +99,51 @@ TEST(NeighborList, SpatialOrderGroupsNearbyParticles) {
   EXPECT_EQ(order, (std::vector<std::uint32_t>{0, 1, 2, 3}));
 }
 
+// Frozen base grains come first within each slab of the slowest direction (x here, bins of
+// width 2): the moving grains of a slab are then one range of memory. y and z order the
+// rest within a slab.
+TEST(NeighborList, SpatialOrderPutsEachSlabsFrozenParticlesFirst) {
+  ParticleStore p;
+  p.add(1, 1, 1.0, 1000.0, {0.5, 2.5, 5.0});  // slab 0, moving, y bin 1
+  p.add(2, 1, 1.0, 1000.0, {0.7, 0.5, 5.0});  // slab 0, frozen, y bin 0
+  p.add(3, 1, 1.0, 1000.0, {2.5, 0.5, 5.0});  // slab 1, moving, y bin 0
+  p.add(4, 1, 1.0, 1000.0, {1.5, 4.5, 5.0});  // slab 0, frozen, y bin 2
+  p.add(5, 1, 1.0, 1000.0, {3.5, 6.5, 5.0});  // slab 1, frozen, y bin 3
+  p.frozen = {0, 1, 0, 1, 1};
+  const auto order = spatial_order(p, box(false), 2.0);
+  // Slab 0: frozen 2 (y bin 0), frozen 4 (y bin 2), moving 1; slab 1: frozen 5, moving 3.
+  EXPECT_EQ(order, (std::vector<std::uint32_t>{1, 3, 0, 4, 2}));
+}
+
+// The integrator's pieces: the runs of particles that are not frozen, found at the build,
+// clipped to the range asked for; the whole range while the list is not built for n.
+TEST(NeighborList, MovingRangesSkipTheFrozenParticles) {
+  ParticleStore p = line_of_spheres();
+  p.add(11, 1, 1.0, 1000.0, {9.0, 5.0, 5.0});
+  p.add(12, 1, 1.0, 1000.0, {9.0, 8.0, 5.0});
+  p.frozen = {1, 0, 0, 1, 0, 1};
+  NeighborList list;
+  list.build(p, box(false), 0.1);
+  using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  EXPECT_EQ(list.moving_ranges, (Ranges{{1, 3}, {4, 5}}));
+  // 1/m as contacts see it: 0 for the frozen, set by the build.
+  ASSERT_EQ(list.contact_inverse_mass.size(), 6u);
+  EXPECT_EQ(list.contact_inverse_mass[0], 0.0);
+  EXPECT_EQ(list.contact_inverse_mass[1], p.inv_mass[1]);
+  auto pieces = [&](std::ptrdiff_t begin, std::ptrdiff_t end, std::ptrdiff_t n) {
+    std::vector<std::pair<std::ptrdiff_t, std::ptrdiff_t>> out;
+    list.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) { out.emplace_back(lo, hi); });
+    return out;
+  };
+  using Pieces = std::vector<std::pair<std::ptrdiff_t, std::ptrdiff_t>>;
+  EXPECT_EQ(pieces(0, 6, 6), (Pieces{{1, 3}, {4, 5}}));
+  EXPECT_EQ(pieces(2, 5, 6), (Pieces{{2, 3}, {4, 5}}));
+  EXPECT_EQ(pieces(3, 4, 6), Pieces{});  // only a frozen particle
+  EXPECT_EQ(pieces(5, 6, 6), Pieces{});
+  EXPECT_EQ(pieces(0, 7, 7), (Pieces{{0, 7}}));  // built for 6: everything
+  EXPECT_EQ(pieces(2, 2, 7), Pieces{});
+}
+
 // The pair loop's thread speeds: each thread's work per busy second relative to the mean over
 // the threads (here 10/1 and 10/2 against their mean 7.5: 4/3 and 2/3), folded in with weight
 // kSpeedUpdate (0.1); a relative speed is kept within 1/4 and 4; a thread without work or
