@@ -151,26 +151,30 @@ class FixFreeze : public Fix {
     }
   }
   /// Zeroes the group's forces and torques, split over the threads in blocks of particles; the
-  /// total force is summed block by block in memory order, whatever the thread count.
+  /// total force is summed block by block in memory order, whatever the thread count. Only the
+  /// frozen particles are looked at (the group's are all frozen: setup).
   void post_force(Simulation& sim) override {
     ParticleStore& p = sim.particles;
     constexpr std::size_t kBlock = 512;
     const std::size_t n = p.size(), blocks = (n + kBlock - 1) / kBlock;
     block_force_.resize(blocks);  // every block is written below
     const unsigned bit = group_bit();
-    parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / static_cast<std::ptrdiff_t>(kBlock),
-                 [&](std::ptrdiff_t b) {
-                   const std::size_t begin = static_cast<std::size_t>(b) * kBlock,
-                                     end = std::min(n, begin + kBlock);
-                   Vec3 sum;
-                   for (std::size_t i = begin; i < end; ++i) {
-                     if (!(p.mask[i] & bit)) continue;
-                     sum += p.f[i];
-                     p.f[i] = Vec3{};
-                     p.torque[i] = Vec3{};
-                   }
-                   block_force_[static_cast<std::size_t>(b)] = sum;
-                 });
+    parallel_for(
+        static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / static_cast<std::ptrdiff_t>(kBlock),
+        [&](std::ptrdiff_t b) {
+          const std::size_t begin = static_cast<std::size_t>(b) * kBlock, end = std::min(n, begin + kBlock);
+          Vec3 sum;
+          sim.neighbors.for_frozen(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end),
+                                   static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+                                     for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                                       if (!(p.mask[i] & bit)) continue;
+                                       sum += p.f[i];
+                                       p.f[i] = Vec3{};
+                                       p.torque[i] = Vec3{};
+                                     }
+                                   });
+          block_force_[static_cast<std::size_t>(b)] = sum;
+        });
     Vec3 total;
     for (const Vec3& sum : block_force_) total += sum;
     force_ = total;

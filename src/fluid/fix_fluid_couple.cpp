@@ -323,18 +323,25 @@ class FixFluidCouple : public Fix {
       fluid.interpolate(particles, at, FluidGrid::Gather::Stress);
     }
     force_.assign(p.size(), Vec3{});
-    drag_on_particles_ = total_on_particles_ = Vec3{};
     const bool model_a = settings.model == FluidModel::A;
+    // The sums in locals (stores to force_ could otherwise be taken to change them, and each
+    // addition would wait for the last one's store).
+    Vec3 drag_sum, total_sum;
+    const Vec3 hydrostatic = gravity_hydrostatic_;
+    const double density = settings.density;
+    Vec3* __restrict force_out = force_.data();
     for (std::size_t k = 0; k < particles.size(); ++k) {
       const double d = particles[k].diameter;
       const double volume = std::numbers::pi * d * d * d / 6.0;
       const Vec3 drag = beta[k] * (at[k].velocity - particles[k].v);
-      Vec3 force = drag - (settings.density * volume) * gravity_hydrostatic_;
+      Vec3 force = drag - (density * volume) * hydrostatic;
       if (model_a) force += volume * at[k].stress;
-      force_[members[k]] = force;
-      drag_on_particles_ += drag;
-      total_on_particles_ += force;
+      force_out[members[k]] = force;
+      drag_sum += drag;
+      total_sum += force;
     }
+    drag_on_particles_ = drag_sum;
+    total_on_particles_ = total_sum;
     // A force that is not finite makes the sums infinite or NaN (inf - inf is NaN): only then
     // are the forces searched for the first such particle.
     const auto finite = [](const Vec3& f) {

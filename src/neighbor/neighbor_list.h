@@ -130,7 +130,8 @@ class NeighborList {
   }
   /// The particles that are not frozen at the last build, as ranges [begin, end) in memory
   /// order (the spatial sort makes it one range per slab). A frozen particle's x, v and omega
-  /// never change, so the integrator walks only these (moving_share).
+  /// never change, so the integrator walks only these (for_moving), and fix freeze only the
+  /// rest (for_frozen).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> moving_ranges;
   /// body(begin, end) for each piece of [begin, end) that holds particles not frozen, in
   /// increasing order: the moving ranges within it when the list was built for n particles,
@@ -151,6 +152,21 @@ class NeighborList {
                            hi = std::min(end, static_cast<std::ptrdiff_t>(range->second));
       if (lo < hi) body(lo, hi);
     }
+  }
+  /// body(begin, end) for each piece of [begin, end) between the moving ranges (the frozen
+  /// particles), in increasing order; the whole of it when the list was not built for n.
+  template <class Body>
+  void for_frozen(std::ptrdiff_t begin, std::ptrdiff_t end, std::ptrdiff_t n, Body&& body) const {
+    if (!built_for(static_cast<std::size_t>(n))) {
+      if (begin < end) body(begin, end);
+      return;
+    }
+    std::ptrdiff_t at = begin;
+    for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+      if (at < lo) body(at, lo);
+      at = hi;
+    });
+    if (at < end) body(at, end);
   }
   /// Per particle, 1/m as the Hertz pair loop's contacts see it (0 when frozen), set at each
   /// build (masses and frozen flags change only between runs and when particles are lost, and

@@ -142,6 +142,16 @@ TEST(NeighborList, MovingRangesSkipTheFrozenParticles) {
   EXPECT_EQ(pieces(5, 6, 6), Pieces{});
   EXPECT_EQ(pieces(0, 7, 7), (Pieces{{0, 7}}));  // built for 6: everything
   EXPECT_EQ(pieces(2, 2, 7), Pieces{});
+  // And the frozen pieces between them (fix freeze).
+  auto frozen = [&](std::ptrdiff_t begin, std::ptrdiff_t end, std::ptrdiff_t n) {
+    Pieces out;
+    list.for_frozen(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) { out.emplace_back(lo, hi); });
+    return out;
+  };
+  EXPECT_EQ(frozen(0, 6, 6), (Pieces{{0, 1}, {3, 4}, {5, 6}}));
+  EXPECT_EQ(frozen(1, 3, 6), Pieces{});
+  EXPECT_EQ(frozen(2, 6, 6), (Pieces{{3, 4}, {5, 6}}));
+  EXPECT_EQ(frozen(0, 7, 7), (Pieces{{0, 7}}));
 }
 
 // The pair loop's thread speeds: each thread's work per busy second relative to the mean over
