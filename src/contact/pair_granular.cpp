@@ -324,6 +324,11 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
 
   hertz_row_split(list, n, static_cast<std::size_t>(team));
 
+  // A member's busy time counts from here, when the job is handed out: a worker that starts
+  // later (the job reaches its core some 100 ns to 1 us after) also finishes later, and the
+  // split makes up for that too.
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point job_start = team > 1 ? Clock::now() : Clock::time_point{};
   ThreadTeam::instance().run(team, [&](const TeamMember& member) {
     const auto thread = static_cast<std::size_t>(member.thread());
     const auto begin = static_cast<std::ptrdiff_t>(list.row_split[thread]),
@@ -331,9 +336,8 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     ContactScratch& scratch = list.contact_scratch[thread];
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
     // The time this thread is busy, between the barriers (update_thread_speeds).
-    using Clock = std::chrono::steady_clock;
     const bool timed = team > 1;
-    Clock::time_point started = timed ? Clock::now() : Clock::time_point{};
+    Clock::time_point started = job_start;
     double busy = 0.0;
     auto barrier = [&] {
       if (timed) busy += std::chrono::duration<double>(Clock::now() - started).count();
