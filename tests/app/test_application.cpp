@@ -6,9 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "support/shell.h"
-
 #include "app/application.h"
+#include "support/shell.h"
 
 namespace talus {
 namespace {

@@ -142,6 +142,34 @@ TEST(DemValidation, SphereAtRestOnFrozenBase) {
   EXPECT_EQ(sim.particles.x[index_of(sim, 1)].y, 0.0);  // the base never moves
 }
 
+// A frozen particle is skipped by the integrator only while it is frozen: held through a run
+// under gravity (x and v exactly unchanged), then, once the freeze is unfixed, it falls freely
+// from rest: velocity Verlet is exact for a constant force, v = -g t and y = -g t^2 / 2 (to
+// rounding). Two free grains beside it (memory: frozen first within the slab, then moving)
+// fall all along.
+TEST(DemValidation, FrozenParticleFallsOnceUnfixed) {
+  ScriptRunner runner;
+  runner.run(glass_preamble("-0.01 0.01 -0.01 0.01 -0.01 0.01", "f f f", 0.5, 0.5) +
+             "create_particles 1 single 0.004 0.008 0 diameter constant 0.001 density 2650\n"
+             "create_particles 1 single 0 0.008 0 diameter constant 0.001 density 2650\n"
+             "create_particles 1 single -0.004 0.008 0 diameter constant 0.001 density 2650\n"
+             "group base id 2\n"
+             "fix g all gravity 9.81 vector 0 -1 0\n"
+             "fix 1 all nve/sphere\nfix frozen base freeze\ntimestep 1e-6\nrun 1000\n");
+  Simulation& sim = runner.interpreter().simulation();
+  const double g = 9.81, t = 1000 * 1e-6;
+  EXPECT_EQ(sim.particles.x[index_of(sim, 2)].y, 0.008);
+  EXPECT_EQ(sim.particles.v[index_of(sim, 2)].y, 0.0);
+  for (const int id : {1, 3}) {
+    EXPECT_NEAR(sim.particles.v[index_of(sim, id)].y, -g * t, 1e-12);
+    EXPECT_NEAR(sim.particles.x[index_of(sim, id)].y, 0.008 - 0.5 * g * t * t, 1e-12);
+  }
+  runner.run("unfix frozen\nrun 1000\n");
+  EXPECT_NEAR(sim.particles.v[index_of(sim, 2)].y, -g * t, 1e-12);
+  EXPECT_NEAR(sim.particles.x[index_of(sim, 2)].y, 0.008 - 0.5 * g * t * t, 1e-12);
+  EXPECT_NEAR(sim.particles.v[index_of(sim, 1)].y, -g * 2.0 * t, 1e-12);
+}
+
 // Two touching particles rolling over each other keep their tangential history when the pair
 // crosses a periodic boundary: the run matches the same run away from the boundary.
 TEST(DemValidation, PeriodicCrossingKeepsContacts) {
@@ -185,23 +213,25 @@ TEST(DemValidation, HookeRestitutionThroughTheLiggghtsForm) {
   for (double e : {0.3, 0.8}) {
     testing::ScriptRunner runner;
     char script[4096];
-    std::snprintf(script, sizeof script,
-                  "units si\natom_style granular\nboundary f f f\nregion box block -0.01 0.01 -0.01 0.01 -0.01 0.01\n"
-                  "create_box 1 box\n"
-                  "fix m1 all property/global youngsModulus peratomtype 5.e9\n"
-                  "fix m2 all property/global poissonsRatio peratomtype 0.24\n"
-                  "fix m3 all property/global coefficientRestitution peratomtypepair 1 %g\n"
-                  "fix m4 all property/global coefficientFriction peratomtypepair 1 0.5\n"
-                  "fix m5 all property/global characteristicVelocity scalar 0.5\n"
-                  "pair_style gran model hooke tangential history\npair_coeff * *\n"
-                  "create_particles 1 single -0.000501 0 0 diameter constant 0.001 density 2650\n"
-                  "create_particles 1 single 0.000501 0 0 diameter constant 0.001 density 2650\n"
-                  "set atom 1 vx 0.25\nset atom 2 vx -0.25\nfix 1 all nve/sphere\ntimestep 1e-8\nrun 8000\n",
-                  e);
+    std::snprintf(
+        script, sizeof script,
+        "units si\natom_style granular\nboundary f f f\nregion box block -0.01 0.01 -0.01 0.01 -0.01 0.01\n"
+        "create_box 1 box\n"
+        "fix m1 all property/global youngsModulus peratomtype 5.e9\n"
+        "fix m2 all property/global poissonsRatio peratomtype 0.24\n"
+        "fix m3 all property/global coefficientRestitution peratomtypepair 1 %g\n"
+        "fix m4 all property/global coefficientFriction peratomtypepair 1 0.5\n"
+        "fix m5 all property/global characteristicVelocity scalar 0.5\n"
+        "pair_style gran model hooke tangential history\npair_coeff * *\n"
+        "create_particles 1 single -0.000501 0 0 diameter constant 0.001 density 2650\n"
+        "create_particles 1 single 0.000501 0 0 diameter constant 0.001 density 2650\n"
+        "set atom 1 vx 0.25\nset atom 2 vx -0.25\nfix 1 all nve/sphere\ntimestep 1e-8\nrun 8000\n",
+        e);
     runner.run(script);
     const Simulation& sim = runner.interpreter().simulation();
     EXPECT_EQ(sim.neighbors.touching_count(), 0u);
-    const double measured = (sim.particles.v[testing::index_of(sim, 2)].x - sim.particles.v[testing::index_of(sim, 1)].x) / 0.5;
+    const double measured =
+        (sim.particles.v[testing::index_of(sim, 2)].x - sim.particles.v[testing::index_of(sim, 1)].x) / 0.5;
     EXPECT_NEAR(measured, e, 0.01 * e) << "e = " << e;
   }
 }

@@ -13,8 +13,9 @@
 namespace {
 
 std::string run(const std::string& arguments) {
-  const auto result = talus::testing::run_command(std::string("cd ") + TALUS_SOURCE_DIR + "/examples/interpreter && " +
-                                                  TALUS_BINARY + " -log none " + arguments);
+  const auto result =
+      talus::testing::run_command(std::string("cd ") + TALUS_SOURCE_DIR + "/examples/interpreter && " +
+                                  TALUS_BINARY + " -log none " + arguments);
   EXPECT_EQ(result.status, 0) << result.output;
   return result.output;
 }
