@@ -159,22 +159,25 @@ class FixFreeze : public Fix {
     const std::size_t n = p.size(), blocks = (n + kBlock - 1) / kBlock;
     block_force_.resize(blocks);  // every block is written below
     const unsigned bit = group_bit();
-    parallel_for(
-        static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / static_cast<std::ptrdiff_t>(kBlock),
-        [&](std::ptrdiff_t b) {
-          const std::size_t begin = static_cast<std::size_t>(b) * kBlock, end = std::min(n, begin + kBlock);
-          Vec3 sum;
-          sim.neighbors.for_frozen(static_cast<std::ptrdiff_t>(begin), static_cast<std::ptrdiff_t>(end),
-                                   static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                                     for (std::ptrdiff_t i = lo; i < hi; ++i) {
-                                       if (!(p.mask[i] & bit)) continue;
-                                       sum += p.f[i];
-                                       p.f[i] = Vec3{};
-                                       p.torque[i] = Vec3{};
-                                     }
-                                   });
-          block_force_[static_cast<std::size_t>(b)] = sum;
-        });
+    // One block: the group's frozen particles of [begin, end), their force summed, then zeroed.
+    auto zero_block = [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+      Vec3 sum;
+      sim.neighbors.for_frozen(begin, end, static_cast<std::ptrdiff_t>(n),
+                               [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+                                 for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                                   if (!(p.mask[i] & bit)) continue;
+                                   sum += p.f[i];
+                                   p.f[i] = Vec3{};
+                                   p.torque[i] = Vec3{};
+                                 }
+                               });
+      return sum;
+    };
+    const auto block = static_cast<std::ptrdiff_t>(kBlock);
+    parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / block, [&](std::ptrdiff_t b) {
+      block_force_[static_cast<std::size_t>(b)] =
+          zero_block(b * block, std::min(static_cast<std::ptrdiff_t>(n), (b + 1) * block));
+    });
     Vec3 total;
     for (const Vec3& sum : block_force_) total += sum;
     force_ = total;
