@@ -48,8 +48,6 @@ constexpr int kGhost = 2;
 constexpr std::size_t kCentreWidth = 8;
 /// Doubles per cell in the cell exchange sums: K, K U_p.
 constexpr std::size_t kCellExchangeWidth = 4;
-/// Particles per block when particle passes are split over the threads.
-constexpr std::size_t kParticleBlock = 64;
 /// Sums of more items than this are split into blocks summed in a fixed order.
 constexpr std::size_t kSumBlock = 4096;
 /// Fewest blocks of kSumBlock cells for which a cell loop is split over the threads: below
@@ -470,16 +468,9 @@ class UniformGrid final : public FluidGrid {
       for (const auto& particle : particles)
         if (contains(particle.x)) solid[cell_of(particle.x)] += sphere_volume(particle.diameter);
     } else {
+      // The volumes added in order, each moved particle's stencil made as it comes (one
+      // thread: see interpolate()).
       fit_stencil_cache(particles.size());
-      // The stencils of the moved particles first, over the threads when there are several
-      // (each slot is its own); then their volumes added on one thread, in order.
-      const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
-      if (team_threads(static_cast<std::ptrdiff_t>(blocks), 4) > 1)
-        parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
-          const std::size_t begin = static_cast<std::size_t>(b) * kParticleBlock,
-                            end = std::min(n, begin + kParticleBlock);
-          for (std::size_t i = begin; i < end; ++i) (void)cached_stencil(particles, i);
-        });
       add_divided_volumes(particles, solid.data());
     }
     const long long clamped =
@@ -498,12 +489,13 @@ class UniformGrid final : public FluidGrid {
     out.resize(particles.size());
     fit_stencil_cache(particles.size());
     set_centre_fields(what);
-    // Blocks of particles over the threads (each particle's result is its own).
-    const std::size_t n = particles.size(), blocks = (n + kParticleBlock - 1) / kParticleBlock;
-    parallel_for(static_cast<std::ptrdiff_t>(blocks), 4, [&](std::ptrdiff_t b) {
-      const std::size_t begin = static_cast<std::size_t>(b) * kParticleBlock;
-      gather_at_particles(particles, out, what, begin, std::min(n, begin + kParticleBlock));
-    });
+    // On one thread, like the other passes over the grains: the stencils are made, and the
+    // results read, on the calling thread (volumes, drag law, forces), and each cache line a
+    // second thread would write there has to travel between the cores and back. That costs
+    // about what the second thread saves: 4117 grains on two threads, the void fraction and the
+    // two gathers 0.06 s per 2000 couplings faster split in blocks when the two cores are close,
+    // 0.20 s slower when they are far apart (coupling timer; bench/README.md, session 14).
+    gather_at_particles(particles, out, what, 0, particles.size());
   }
 
   /// interpolate() for particles [begin, end): trilinear in the cell centres of centre_ (an AVX2
@@ -1288,7 +1280,7 @@ class UniformGrid final : public FluidGrid {
     if (stencil_cache_.size() != count) stencil_cache_.resize(count);
   }
   /// The stencil of particles[i], from the cache when the particle has not moved since it was
-  /// made (the cache is fitted by the caller; each slot is written by one thread).
+  /// made (the cache is fitted by the caller).
   [[nodiscard]] const ParticleStencil& cached_stencil(const std::vector<CoupledParticle>& particles,
                                                       std::size_t i) const {
     ParticleStencil& cached = stencil_cache_[i];
@@ -1330,8 +1322,6 @@ class UniformGrid final : public FluidGrid {
     out.x = particle.x;
     out.diameter = particle.diameter;
     const double volume = sphere_volume(particle.diameter);
-    std::array<std::array<int, 2>, 3> cell{};
-    std::array<std::array<double, 2>, 3> share{}, weight{};
     const double r = 0.5 * particle.diameter;
     const double inverse_4r3 = 1.0 / (4.0 * r * r * r);
     // The three axes side by side (lane 3 idle), without a branch: where the plane falls is a
@@ -1348,32 +1338,62 @@ class UniformGrid final : public FluidGrid {
     const Lane4 below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
     const Lane4 t = (position - plane) + 0.5;  // the lower cell's centre is at plane - 1/2
     const Int4 plane_index = __builtin_convertvector(plane, Int4);
-    for (int d = 0; d < 3; ++d) {
-      cell[d] = {plane_index[d] - 1, plane_index[d]};
-      share[d] = {below[d], 1.0 - below[d]};
-      weight[d] = {1.0 - t[d], t[d]};
-      for (int side = 0; side < 2; ++side) {
-        int& c = cell[d][side];
-        if (faces_[2 * d].kind == FaceKind::Periodic) {
-          c = wrap_index(c, n_[d]);
-        } else if (c < 0 || c >= n_[d]) {
-          if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) share[d][side] = 0.0;
-          c = std::clamp(c, 0, n_[d] - 1);
+    // Each axis's lower and upper cell, share of the volume and trilinear weight.
+    Lane4 share_lo = below, share_hi = 1.0 - below;
+    Lane4 weight_lo = 1.0 - t, weight_hi = t;
+    Int4 cell_lo = plane_index - 1, cell_hi = plane_index;
+    // Both cells inside the grid on every axis (most grains): nothing to wrap or clamp.
+    const Int4 inside = (cell_lo >= 0) & (cell_hi < Int4{n_[0], n_[1], n_[2], 0});
+    if (!(inside[0] && inside[1] && inside[2])) {
+      for (int d = 0; d < 3; ++d) {
+        for (int side = 0; side < 2; ++side) {
+          int c = side == 0 ? cell_lo[d] : cell_hi[d];
+          if (faces_[2 * d].kind == FaceKind::Periodic) {
+            c = wrap_index(c, n_[d]);
+          } else if (c < 0 || c >= n_[d]) {
+            if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) {
+              if (side == 0)
+                share_lo[d] = 0.0;
+              else
+                share_hi[d] = 0.0;
+            }
+            c = std::clamp(c, 0, n_[d] - 1);
+          }
+          if (side == 0)
+            cell_lo[d] = c;
+          else
+            cell_hi[d] = c;
         }
       }
     }
     const std::size_t nx = static_cast<std::size_t>(n_[0]), layer = nx * static_cast<std::size_t>(n_[1]);
-    int m = 0;
+    // Corner m = 4a + 2b + e (a, b, e: the x, y, z side, 0 the lower cell) takes share
+    // x_a y_b z_e of the volume and weight x_a y_b z_e, multiplied in that order: the four
+    // (a, b) products side by side, times z_0 and z_1, interleaved into corner order.
+    using Index4 = long long __attribute__((vector_size(32)));
+    const Index4 x_side{0, 0, 4, 4}, y_side{1, 5, 1, 5};
+    const Lane4 share_xy =
+        __builtin_shuffle(share_lo, share_hi, x_side) * __builtin_shuffle(share_lo, share_hi, y_side);
+    const Lane4 weight_xy =
+        __builtin_shuffle(weight_lo, weight_hi, x_side) * __builtin_shuffle(weight_lo, weight_hi, y_side);
+    const Index4 first_half{0, 4, 1, 5}, second_half{2, 6, 3, 7};
+    auto store_corners = [&](std::array<double, 8>& to, Lane4 z0, Lane4 z1) {
+      store4(to.data(), __builtin_shuffle(z0, z1, first_half));
+      store4(to.data() + 4, __builtin_shuffle(z0, z1, second_half));
+    };
+    // +0 where the sphere does not reach.
+    store_corners(out.volume, share_xy * share_lo[2] * volume, share_xy * share_hi[2] * volume);
+    store_corners(out.weight, weight_xy * weight_lo[2], weight_xy * weight_hi[2]);
+    const std::size_t z0 = layer * static_cast<std::size_t>(cell_lo[2]),
+                      z1 = layer * static_cast<std::size_t>(cell_hi[2]);
+    const std::array<std::size_t, 2> x_cell{static_cast<std::size_t>(cell_lo[0]),
+                                            static_cast<std::size_t>(cell_hi[0])},
+        y_row{nx * static_cast<std::size_t>(cell_lo[1]), nx * static_cast<std::size_t>(cell_hi[1])};
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) {
-        const double share_xy = share[0][a] * share[1][b], weight_xy = weight[0][a] * weight[1][b];
-        const std::size_t row =
-            static_cast<std::size_t>(cell[0][a]) + nx * static_cast<std::size_t>(cell[1][b]);
-        for (int e = 0; e < 2; ++e, ++m) {
-          out.cell[m] = static_cast<std::uint32_t>(row + layer * static_cast<std::size_t>(cell[2][e]));
-          out.volume[m] = share_xy * share[2][e] * volume;  // +0 where the sphere does not reach
-          out.weight[m] = weight_xy * weight[2][e];
-        }
+        const std::size_t row = x_cell[a] + y_row[b];
+        out.cell[4 * a + 2 * b] = static_cast<std::uint32_t>(row + z0);
+        out.cell[4 * a + 2 * b + 1] = static_cast<std::uint32_t>(row + z1);
       }
   }
 
