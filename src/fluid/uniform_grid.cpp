@@ -1338,33 +1338,24 @@ class UniformGrid final : public FluidGrid {
     const Lane4 below = sphere_fraction_below((plane - position) * h_, r, inverse_4r3);
     const Lane4 t = (position - plane) + 0.5;  // the lower cell's centre is at plane - 1/2
     const Int4 plane_index = __builtin_convertvector(plane, Int4);
-    // Each axis's lower and upper cell, share of the volume and trilinear weight.
-    Lane4 share_lo = below, share_hi = 1.0 - below;
-    Lane4 weight_lo = 1.0 - t, weight_hi = t;
-    Int4 cell_lo = plane_index - 1, cell_hi = plane_index;
-    // Both cells inside the grid on every axis (most grains): nothing to wrap or clamp.
-    const Int4 inside = (cell_lo >= 0) & (cell_hi < Int4{n_[0], n_[1], n_[2], 0});
+    // Each axis's lower [0] and upper [1] cell, share of the volume and trilinear weight.
+    std::array<Int4, 2> cell{plane_index - 1, plane_index};
+    std::array<Lane4, 2> share{below, 1.0 - below};
+    const std::array<Lane4, 2> weight{1.0 - t, t};
+    // Both cells inside the grid on every axis: nothing to wrap or clamp.
+    const Int4 inside = (cell[0] >= 0) & (cell[1] < Int4{n_[0], n_[1], n_[2], 0});
     if (!(inside[0] && inside[1] && inside[2])) {
-      for (int d = 0; d < 3; ++d) {
-        for (int side = 0; side < 2; ++side) {
-          int c = side == 0 ? cell_lo[d] : cell_hi[d];
+      for (int d = 0; d < 3; ++d)
+        for (std::size_t side = 0; side < 2; ++side) {
+          int c = cell[side][d];
           if (faces_[2 * d].kind == FaceKind::Periodic) {
             c = wrap_index(c, n_[d]);
           } else if (c < 0 || c >= n_[d]) {
-            if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) {
-              if (side == 0)
-                share_lo[d] = 0.0;
-              else
-                share_hi[d] = 0.0;
-            }
+            if (inside_box_[static_cast<std::size_t>(2 * d + (c < 0 ? 0 : 1))]) share[side][d] = 0.0;
             c = std::clamp(c, 0, n_[d] - 1);
           }
-          if (side == 0)
-            cell_lo[d] = c;
-          else
-            cell_hi[d] = c;
+          cell[side][d] = c;
         }
-      }
     }
     const std::size_t nx = static_cast<std::size_t>(n_[0]), layer = nx * static_cast<std::size_t>(n_[1]);
     // Corner m = 4a + 2b + e (a, b, e: the x, y, z side, 0 the lower cell) takes share
@@ -1373,22 +1364,22 @@ class UniformGrid final : public FluidGrid {
     using Index4 = long long __attribute__((vector_size(32)));
     const Index4 x_side{0, 0, 4, 4}, y_side{1, 5, 1, 5};
     const Lane4 share_xy =
-        __builtin_shuffle(share_lo, share_hi, x_side) * __builtin_shuffle(share_lo, share_hi, y_side);
+        __builtin_shuffle(share[0], share[1], x_side) * __builtin_shuffle(share[0], share[1], y_side);
     const Lane4 weight_xy =
-        __builtin_shuffle(weight_lo, weight_hi, x_side) * __builtin_shuffle(weight_lo, weight_hi, y_side);
+        __builtin_shuffle(weight[0], weight[1], x_side) * __builtin_shuffle(weight[0], weight[1], y_side);
     const Index4 first_half{0, 4, 1, 5}, second_half{2, 6, 3, 7};
     auto store_corners = [&](std::array<double, 8>& to, Lane4 z0, Lane4 z1) {
       store4(to.data(), __builtin_shuffle(z0, z1, first_half));
       store4(to.data() + 4, __builtin_shuffle(z0, z1, second_half));
     };
     // +0 where the sphere does not reach.
-    store_corners(out.volume, share_xy * share_lo[2] * volume, share_xy * share_hi[2] * volume);
-    store_corners(out.weight, weight_xy * weight_lo[2], weight_xy * weight_hi[2]);
-    const std::size_t z0 = layer * static_cast<std::size_t>(cell_lo[2]),
-                      z1 = layer * static_cast<std::size_t>(cell_hi[2]);
-    const std::array<std::size_t, 2> x_cell{static_cast<std::size_t>(cell_lo[0]),
-                                            static_cast<std::size_t>(cell_hi[0])},
-        y_row{nx * static_cast<std::size_t>(cell_lo[1]), nx * static_cast<std::size_t>(cell_hi[1])};
+    store_corners(out.volume, share_xy * share[0][2] * volume, share_xy * share[1][2] * volume);
+    store_corners(out.weight, weight_xy * weight[0][2], weight_xy * weight[1][2]);
+    const std::size_t z0 = layer * static_cast<std::size_t>(cell[0][2]),
+                      z1 = layer * static_cast<std::size_t>(cell[1][2]);
+    const std::array<std::size_t, 2> x_cell{static_cast<std::size_t>(cell[0][0]),
+                                            static_cast<std::size_t>(cell[1][0])},
+        y_row{nx * static_cast<std::size_t>(cell[0][1]), nx * static_cast<std::size_t>(cell[1][1])};
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b) {
         const std::size_t row = x_cell[a] + y_row[b];
