@@ -19,8 +19,8 @@ namespace {
 /// Half a step of velocity Verlet for the items [begin, end) that are in the group `bit` and
 /// not frozen: v += (dt/2) F/m, omega += (dt/2) T/I, and in the first half (Drift) then
 /// x += dt v. Every item is written (the others get their own values back, selected without a
-/// branch: the spatial sort interleaves frozen base grains with moving ones in memory, so a
-/// branch on it would often be mispredicted).
+/// branch). The callers pass the moving ranges (NeighborList::for_moving), so the frozen test
+/// matters only when the list was not built for these particles; the group test always does.
 template <bool Drift>
 void verlet_half(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
                  const Vec3* __restrict torque, const double* __restrict inv_mass,
