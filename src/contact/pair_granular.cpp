@@ -77,6 +77,7 @@ template <NormalModel Normal, RollingModel Rolling>
 void compute_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
+  list.drop_mirrors();  // only the Hertz loop uses them
   const Domain& domain = sim.domain;
   const double dt = sim.dt;
   const double v_char = pair.settings().characteristic_velocity;
@@ -227,6 +228,9 @@ TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* secon
 /// against 1292 and 1393 with 0 and 1551 and 1321 with 3).
 constexpr std::size_t kContactCost = 3;
 constexpr std::size_t kParticleCost = 1;
+/// The share of the work a new split must move to replace the old one and its mirror pairs:
+/// making them costs about one evaluation, an imbalance of 0.5 % half a percent of each.
+constexpr double kSplitTolerance = 0.005;
 
 /// The rows of each thread for the Hertz pair loop, list.row_split[0..threads]: contiguous,
 /// with work (pairs + kContactCost x contacts + kParticleCost x particles) in proportion to
@@ -235,7 +239,9 @@ constexpr std::size_t kParticleCost = 1;
 /// the other). After a rebuild renumbered the pairs the count is only an estimate: the split
 /// moves work between the threads, never a result. Each thread's work goes to
 /// list.thread_work, for the speeds after the evaluation.
-void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) {
+/// With `keep_close` a split already made for n particles and this many threads is kept when
+/// the new one would move less than kSplitTolerance of the work (its mirror pairs then stay).
+void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, bool keep_close) {
   std::vector<ContactScratch>& scratch = list.contact_scratch;
   if (scratch.size() < threads) scratch.resize(threads);
   const std::size_t lists = std::min(list.contact_lists, scratch.size());
@@ -253,8 +259,9 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
     return static_cast<std::size_t>(pair) + kContactCost * contacts_below(pair) +
            kParticleCost * static_cast<std::size_t>(row);
   };
-  std::vector<std::size_t>& split = list.row_split;
-  split.assign(threads + 1, static_cast<std::size_t>(n));
+  const bool have_split =
+      list.row_split.size() == threads + 1 && list.row_split.back() == static_cast<std::size_t>(n);
+  std::vector<std::size_t> split(threads + 1, static_cast<std::size_t>(n));
   split[0] = 0;
   const std::size_t total = cost_below(n);
   // Shares in proportion to the threads' speeds (even until they are measured).
@@ -277,34 +284,46 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads) 
     }
     split[t] = static_cast<std::size_t>(lo);
   }
+  if (keep_close && have_split) {
+    double moved = 0.0;
+    for (std::size_t t = 1; t < threads; ++t)
+      moved = std::max(
+          moved, std::fabs(static_cast<double>(cost_below(static_cast<std::ptrdiff_t>(split[t]))) -
+                           static_cast<double>(cost_below(static_cast<std::ptrdiff_t>(list.row_split[t])))));
+    if (moved <= kSplitTolerance * static_cast<double>(total)) split = list.row_split;
+  }
+  list.row_split = std::move(split);
   list.contact_lists = threads;
   list.thread_work.resize(threads);
   list.thread_busy.assign(threads, 0.0);
   std::size_t work_below = 0;
   for (std::size_t t = 0; t < threads; ++t) {
-    const std::size_t work_to = cost_below(static_cast<std::ptrdiff_t>(split[t + 1]));
+    const std::size_t work_to = cost_below(static_cast<std::ptrdiff_t>(list.row_split[t + 1]));
     list.thread_work[t] = static_cast<double>(work_to - work_below);
     work_below = work_to;
   }
 }
 
 /// The Hertz pair loop without rolling resistance (the paper's contact law), with the contacts
-/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region; each thread
-/// owns a contiguous range of rows (pairs by first particle) and
-///   1. finds which of its pairs touch (a branch-free compaction into its list of contacts;
-///      contacts that just opened have their history and results cleared) and evaluates its
-///      contacts in blocks of eight, each pair keeping its force, lever and updated history
-///      (then a barrier);
+/// evaluated eight at a time in SIMD lanes (hertz_lanes.h). One parallel region with no
+/// barrier; each thread owns a contiguous range of rows (pairs by first particle) and
+///   1. finds which of its pairs and of its mirror pairs (NeighborList::make_mirrors: the pairs
+///      of other threads' rows whose second particle is in its rows) touch (a branch-free
+///      compaction into its list of contacts; contacts that just opened have their history and
+///      results cleared) and evaluates its contacts in blocks of eight, each pair keeping its
+///      force, lever and updated history;
 ///   2. sums, per particle of its rows, the pairs where the particle is first, then those where
-///      it is second (incidence list).
+///      it is second (incidence list, with the mirrors in place of other threads' pairs).
 /// 1/m as the contacts see it (0 for a frozen particle) is set at each build
 /// (NeighborList::contact_inverse_mass), not each step: a value written again, even the same,
 /// takes the cache line from the other cores that read it.
-/// A thread's contacts are its own rows' pairs, whose particles and history it touched in the
-/// step before: evaluating another thread's share would pass those cache lines between the
-/// cores. The rows are split so that their work (pairs, contacts of the previous evaluation,
-/// particles) is in proportion to the speed each thread showed in the steps before (its work
-/// over the time it was busy, not waiting at a barrier: hertz_row_split and
+/// A thread's contacts are its own rows' pairs and its mirrors, whose particles and history it
+/// touched in the step before: evaluating another thread's share, or summing the results of
+/// pairs another thread evaluated, would pass those cache lines between the cores. (In the
+/// benchmark collapse on two cores far apart, the mirrors took the particles' sums from 1.33x
+/// to 1.0x the one-thread cost, for 3 % more contacts evaluated.) The rows are split so that their work
+/// (pairs, contacts of the previous evaluation, particles) is in proportion to the speed each thread showed
+/// in the steps before (its work over the time it was busy, not waiting at a barrier: hertz_row_split and
 /// NeighborList::update_thread_speeds), and the integrator takes the same split.
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
@@ -322,7 +341,23 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
   // Set at each build; here only when the list has not been built for these particles.
   if (list.contact_inverse_mass.size() != P.size()) list.set_contact_inverse_mass(P);
 
-  hertz_row_split(list, n, static_cast<std::size_t>(team));
+  const auto threads = static_cast<std::size_t>(team);
+  if (threads > 1) {
+    // The split and its mirror pairs after each build; between builds a new split is worked out
+    // every kSplitInterval evaluations and taken only when it moves more than kSplitTolerance
+    // of the work (making the mirrors costs about one evaluation).
+    const bool current = list.mirrors_current() && list.row_split.size() == threads + 1 &&
+                         list.row_split.back() == static_cast<std::size_t>(n);
+    if (!current || ++list.split_age >= NeighborList::kSplitInterval) {
+      hertz_row_split(list, n, threads, current);
+      list.split_age = 0;
+      if (!list.mirrors_current()) list.make_mirrors();
+    }
+  } else {
+    list.drop_mirrors();
+    hertz_row_split(list, n, threads, false);
+  }
+  const std::vector<std::uint32_t>& incidence = threads > 1 ? list.mirror_incidence : list.incidence;
 
   // A member's busy time counts from here, when the job is handed out: a worker that starts
   // later (the job reaches its core some 100 ns to 1 us after) also finishes later, and the
@@ -335,23 +370,27 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
                end = static_cast<std::ptrdiff_t>(list.row_split[thread + 1]);
     ContactScratch& scratch = list.contact_scratch[thread];
     const std::uint32_t first_pair = list.row_offset[begin], end_pair = list.row_offset[end];
-    // The time this thread is busy, between the barriers (update_thread_speeds).
+    // The time this thread is busy (update_thread_speeds).
     const bool timed = team > 1;
-    Clock::time_point started = job_start;
-    double busy = 0.0;
-    auto barrier = [&] {
-      if (timed) busy += std::chrono::duration<double>(Clock::now() - started).count();
-      member.barrier();
-      if (timed) started = Clock::now();
-    };
 
     // 1. Which pairs touch, listed; contacts that just opened have their history and results
     // cleared. Then the list, eight at a time.
     const std::size_t range = end_pair - first_pair;
-    scratch.resize(range);
-    const TouchCounts found = find_touching(
+    const std::uint32_t first_mirror = threads > 1 ? list.mirror_offset[thread] : 0,
+                        end_mirror = threads > 1 ? list.mirror_offset[thread + 1] : 0;
+    scratch.resize(range + (end_mirror - first_mirror));
+    TouchCounts found = find_touching(
         list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(), P.radius.data(), image,
         first_pair, range, list.touching.data() + first_pair, scratch.pair.data(), scratch.opened.data());
+    // This thread's mirror pairs, listed after its rows' pairs (the row sums below stop before them).
+    if (end_mirror > first_mirror) {
+      const TouchCounts mirrored = find_touching(
+          list.first.data() + first_mirror, list.second.data() + first_mirror, P.x.data(), P.radius.data(),
+          image, first_mirror, end_mirror - first_mirror, list.touching.data() + first_mirror,
+          scratch.pair.data() + found.contacts, scratch.opened.data() + found.opened);
+      found.contacts += mirrored.contacts;
+      found.opened += mirrored.opened;
+    }
     for (std::size_t k = 0; k < found.opened; ++k) {
       list.shear[scratch.opened[k]] = Vec3{};
       list.pair_result[scratch.opened[k]] = PairResult{};
@@ -422,10 +461,11 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       evaluate_blocks(std::false_type{});
     }
 
-    barrier();  // every pair's result is in
     // 2. Each particle of the range: the pairs where it is first, from this thread's list of
     // contacts (in row order), then those where it is second (pairs not in contact hold zero;
     // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
+    // Every pair read here was evaluated above by this thread (a mirror for the pairs whose
+    // first particle is another thread's), so no barrier is needed.
     std::size_t contact = 0;
     const bool add_body = FromZero && body != nullptr;
     const Vec3 acceleration = add_body ? body->acceleration : Vec3{};
@@ -450,7 +490,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       }
       Vec3 force, torque;
       for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-        const PairResult& result = list.pair_result[list.incidence[e]];
+        const PairResult& result = list.pair_result[incidence[e]];
         force -= result.force;
         torque += radius * result.lever;
       }
@@ -458,8 +498,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       P.torque[k] += torque;
       if ((P.mask[k] & body_bit) && !P.frozen[k]) P.f[k] += P.mass[k] * acceleration;
     }
-    if (timed)
-      list.thread_busy[thread] = busy + std::chrono::duration<double>(Clock::now() - started).count();
+    if (timed) list.thread_busy[thread] = std::chrono::duration<double>(Clock::now() - job_start).count();
   });
   list.update_thread_speeds();
 }

@@ -82,7 +82,7 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
 
 std::vector<SavedContact> NeighborList::saved_contacts() const {
   std::vector<SavedContact> contacts;
-  for (std::size_t p = 0; p < first.size(); ++p) {
+  for (std::size_t p = 0; p < own_pairs_; ++p) {
     if (!touching[p]) continue;
     contacts.push_back(
         {ids_at_build_[first[p]], ids_at_build_[second[p]], shear[p], roll.empty() ? Vec3{} : roll[p]});
@@ -110,13 +110,76 @@ void NeighborList::update_thread_speeds() {
 }
 
 std::size_t NeighborList::touching_count() const {
-  return static_cast<std::size_t>(std::count(touching.begin(), touching.end(), std::uint8_t{1}));
+  const auto end = touching.begin() + static_cast<std::ptrdiff_t>(own_pairs_);
+  return static_cast<std::size_t>(std::count(touching.begin(), end, std::uint8_t{1}));
+}
+
+void NeighborList::drop_mirrors() {
+  mirror_offset.clear();
+  mirror_incidence.clear();
+  mirror_build_ = -1;
+  mirror_split_.clear();
+  // Every array, whoever resized it (no-ops when they hold the list's pairs only).
+  first.resize(own_pairs_);
+  second.resize(own_pairs_);
+  touching.resize(own_pairs_);
+  shear.resize(own_pairs_);
+  pair_result.resize(own_pairs_);
+}
+
+void NeighborList::make_mirrors() {
+  drop_mirrors();
+  if (!roll.empty() || row_split.size() < 2)
+    throw ScriptError(
+        "internal: mirror pairs need the Hertz loop without rolling resistance and a row split");
+  const std::size_t threads = row_split.size() - 1;
+  auto owner = [&](std::uint32_t k) {
+    return static_cast<std::size_t>(std::upper_bound(row_split.begin() + 1, row_split.end() - 1, k) -
+                                    (row_split.begin() + 1));
+  };
+  // The pairs across, counted and then placed by the thread of their second particle.
+  constexpr std::uint32_t kNone = 0xffffffffu;
+  std::vector<std::uint32_t> mirror_of(own_pairs_, kNone), second_owner(own_pairs_, kNone);
+  mirror_offset.assign(threads + 1, 0);
+  for (std::size_t p = 0; p < own_pairs_; ++p) {
+    const std::size_t t = owner(second[p]);
+    if (owner(first[p]) == t) continue;
+    second_owner[p] = static_cast<std::uint32_t>(t);
+    ++mirror_offset[t + 1];
+  }
+  mirror_offset[0] = static_cast<std::uint32_t>(own_pairs_);
+  for (std::size_t t = 0; t < threads; ++t) mirror_offset[t + 1] += mirror_offset[t];
+  const std::size_t total = mirror_offset[threads];
+  first.resize(total);
+  second.resize(total);
+  touching.resize(total);
+  shear.resize(total);
+  pair_result.resize(total);
+  std::vector<std::uint32_t> fill(mirror_offset.begin(), mirror_offset.end() - 1);
+  for (std::size_t p = 0; p < own_pairs_; ++p) {
+    if (second_owner[p] == kNone) continue;
+    const std::uint32_t m = fill[second_owner[p]]++;
+    first[m] = first[p];
+    second[m] = second[p];
+    touching[m] = touching[p];
+    shear[m] = shear[p];
+    pair_result[m] = pair_result[p];
+    mirror_of[p] = m;
+  }
+  mirror_incidence.resize(incidence.size());
+  for (std::size_t e = 0; e < incidence.size(); ++e) {
+    const std::uint32_t p = incidence[e];
+    mirror_incidence[e] = mirror_of[p] == kNone ? p : mirror_of[p];
+  }
+  mirror_build_ = builds_;
+  mirror_split_ = row_split;
 }
 
 void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling) {
   const std::size_t n = particles.size();
   if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");
 
+  drop_mirrors();
   // 1. Save the history of touching pairs by global ids.
   // The ids are those at the previous build: particles may have been deleted since.
   std::unordered_map<PairKey, SavedHistory, PairKeyHash> saved;
@@ -296,6 +359,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
         incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k + 1]),
         [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
 
+  own_pairs_ = pairs;
   x_at_build_ = particles.x;
   ids_at_build_ = particles.id;
   skin_ = skin;

@@ -75,7 +75,7 @@ class NeighborList {
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
   /// Forgets all pairs and history (after particles were added or removed between runs the
   /// next build still transfers history by id).
-  [[nodiscard]] std::size_t pair_count() const { return first.size(); }
+  [[nodiscard]] std::size_t pair_count() const { return own_pairs_; }
   [[nodiscard]] long long builds() const { return builds_; }
   [[nodiscard]] std::size_t touching_count() const;
   /// The history of every touching pair, in pair order.
@@ -83,7 +83,8 @@ class NeighborList {
   /// History the next build gives to the pairs it finds with these ids (read_restart).
   void restore_contacts(std::vector<SavedContact> contacts) { restored_ = std::move(contacts); }
 
-  // One entry per pair (id of first < id of second), structure of arrays.
+  // One entry per pair (id of first < id of second), structure of arrays: the list's pairs
+  // [0, pair_count()), then the mirror pairs, if any (make_mirrors).
   std::vector<std::uint32_t> first, second;
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
@@ -98,12 +99,34 @@ class NeighborList {
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are
   // incidence[incidence_offset[k] .. incidence_offset[k+1]).
   std::vector<std::uint32_t> incidence_offset, incidence;
+  /// Mirror pairs, for the Hertz pair loop on several threads. A pair whose first particle is
+  /// in another thread's rows (row_split) than its second gets a copy after the list's pairs,
+  /// evaluated by the second's thread alongside its rows: both copies start from the same
+  /// history and see the same positions, so they give the same bits. Each thread then finds
+  /// every force on its particles among its own pairs, needs no barrier between the evaluation
+  /// and the sums, and never reads the results or writes the history of another thread's
+  /// pairs; only the positions, velocities and spins near the border are read across.
+  /// Thread t's mirrors are pairs [mirror_offset[t], mirror_offset[t+1]); mirror_incidence is
+  /// `incidence` with each pair from another thread's rows replaced by its mirror.
+  /// The mirrors hold for the row split and the build they were made for (mirrors_current);
+  /// make_mirrors replaces them, drop_mirrors removes them, and a build drops them.
+  std::vector<std::uint32_t> mirror_offset, mirror_incidence;
+  void make_mirrors();
+  void drop_mirrors();
+  [[nodiscard]] bool mirrors_current() const {
+    return mirror_build_ == builds_ && mirror_split_ == row_split && !mirror_offset.empty();
+  }
   /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows.
   std::vector<ContactScratch> contact_scratch;
   /// How many of contact_scratch the last Hertz evaluation filled (one per thread).
   std::size_t contact_lists = 0;
   /// The Hertz pair loop's rows per thread: thread t has [row_split[t], row_split[t+1]).
   std::vector<std::size_t> row_split;
+  /// Evaluations since the Hertz pair loop last worked out a split; it does so after each
+  /// build and every kSplitInterval evaluations (keeping the split unless it moves enough work
+  /// to be worth new mirror pairs).
+  std::size_t split_age = 0;
+  static constexpr std::size_t kSplitInterval = 50;
   /// The pair loop's balance between threads whose cores run at different speeds (another
   /// process on one of them): per thread, the work of its rows in the last evaluation (in
   /// hertz_row_split's units), the seconds it was busy with them (not waiting at a barrier),
@@ -185,6 +208,9 @@ class NeighborList {
   std::vector<SavedContact> restored_;
   double skin_ = 0.0;
   long long builds_ = 0;
+  std::size_t own_pairs_ = 0;
+  long long mirror_build_ = -1;
+  std::vector<std::size_t> mirror_split_;
 };
 
 }  // namespace talus

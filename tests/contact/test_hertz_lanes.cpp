@@ -56,11 +56,14 @@ std::size_t compare_with_reference(const std::string& materials, bool uniform) {
   std::size_t opened = 0;
   for (const std::vector<Vec3>* positions : {&settled, static_cast<const std::vector<Vec3>*>(&moved)}) {
     sim.particles.x = *positions;
+    // The list's pairs only (the mirror pairs are made again from them).
+    sim.neighbors.drop_mirrors();
     const std::vector<Vec3> shear = sim.neighbors.shear;
     const std::vector<std::uint8_t> touching = sim.neighbors.touching;
     // lanes: 0 the scalar reference, 1 compute() (adds to zeroed arrays), 2 compute_from_zero()
     // (sets them: they hold garbage before).
     auto evaluate = [&](int lanes, int threads) {
+      sim.neighbors.drop_mirrors();
       sim.neighbors.shear = shear;
       sim.neighbors.touching = touching;
       const Vec3 start = lanes == 2 ? Vec3{1e9, -3.0, 0.5} : Vec3{};
@@ -75,7 +78,25 @@ std::size_t compare_with_reference(const std::string& materials, bool uniform) {
       else
         sim.pair->compute_reference(sim);
       omp_set_num_threads(before);
-      return std::vector<std::vector<Vec3>>{sim.particles.f, sim.particles.torque, sim.neighbors.shear};
+      // The list's pairs; on two threads each mirror pair (the copy of a pair across the
+      // threads' border, evaluated by its second particle's thread) ends with its original's bits.
+      const NeighborList& list = sim.neighbors;
+      std::size_t mirrors = 0;
+      for (std::size_t m = list.pair_count(); m < list.first.size(); ++m, ++mirrors) {
+        const std::uint32_t i = list.first[m], j = list.second[m];
+        std::uint32_t p = list.row_offset[i];
+        while (p < list.row_offset[i + 1] && list.second[p] != j) ++p;
+        EXPECT_LT(p, list.row_offset[i + 1]) << "a mirror pair without its original";
+        if (p < list.row_offset[i + 1]) {
+          EXPECT_EQ(std::memcmp(&list.shear[m], &list.shear[p], sizeof(Vec3)), 0) << "mirror history differs";
+          EXPECT_EQ(list.touching[m], list.touching[p]);
+        }
+      }
+      if (lanes > 0 && threads == 2) EXPECT_GT(mirrors, 20u);
+      const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
+      return std::vector<std::vector<Vec3>>{
+          sim.particles.f, sim.particles.torque,
+          std::vector<Vec3>(list.shear.begin(), list.shear.begin() + pairs)};
     };
     const auto reference = evaluate(0, 1);
     for (int lanes : {1, 2})
@@ -147,10 +168,13 @@ TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
   NeighborList& list = sim.neighbors;
   const int before = omp_get_max_threads();
   omp_set_num_threads(2);
-  auto evaluate_at_speeds = [&](std::vector<double> speeds) {
-    sim.pair->compute_from_zero(sim);  // the split from the last step's contacts, then this one's
-    list.thread_speed = std::move(speeds);
-    sim.pair->compute_from_zero(sim);
+  // The split is worked out again every kSplitInterval evaluations: enough of them that the
+  // last used these speeds (the speeds learnt in between are set back each time).
+  auto evaluate_at_speeds = [&](const std::vector<double>& speeds) {
+    for (std::size_t k = 0; k <= NeighborList::kSplitInterval + 1; ++k) {
+      list.thread_speed = speeds;
+      sim.pair->compute_from_zero(sim);
+    }
   };
   evaluate_at_speeds({1.0, 3.0});
   // Measured: both threads had work and time, and the speeds moved from the values set.

@@ -71,6 +71,65 @@ TEST(NeighborList, HistoryFollowsIdsThroughReorderingAndDeletion) {
   EXPECT_EQ(list.shear[0].y, 2e-6);
 }
 
+// Mirror pairs: a pair whose particles are in two threads' rows is copied once, for its second
+// particle's thread, with its history; that thread's incidence list reads the copy; a build or
+// drop_mirrors leaves only the list's pairs.
+TEST(NeighborList, MirrorPairsCopyThePairsAcrossTheThreadsBorders) {
+  // A chain of touching spheres along x, ids in reverse memory order (so that pairs' first
+  // particles are the later ones in memory), split into three threads' rows.
+  ParticleStore p;
+  const int count = 12;
+  for (int k = 0; k < count; ++k) p.add(100 - k, 1, 1.0, 1000.0, {0.5 + 0.95 * k, 5.0, 5.0});
+  NeighborList list;
+  list.build(p, box(false), 0.1);
+  ASSERT_EQ(list.pair_count(), static_cast<std::size_t>(count - 1));
+  for (std::size_t q = 0; q < list.pair_count(); ++q) {
+    list.touching[q] = 1;
+    list.shear[q] = Vec3{1e-6 * static_cast<double>(q), 0.0, -2e-6};
+  }
+  list.row_split = {0, 4, 8, static_cast<std::size_t>(count)};
+  list.make_mirrors();
+  EXPECT_TRUE(list.mirrors_current());
+  // Pairs (3,4) and (7,8) cross: the first particle (smaller id) is the later one in memory,
+  // so each is mirrored for the thread of the earlier one.
+  ASSERT_EQ(list.mirror_offset.size(), 4u);
+  EXPECT_EQ(list.first.size(), list.pair_count() + 2);
+  EXPECT_EQ(list.mirror_offset[0], list.pair_count());
+  EXPECT_EQ(list.mirror_offset[1] - list.mirror_offset[0], 1u);  // thread 0: pair (4, 3)
+  EXPECT_EQ(list.mirror_offset[2] - list.mirror_offset[1], 1u);  // thread 1: pair (8, 7)
+  EXPECT_EQ(list.mirror_offset[3] - list.mirror_offset[2], 0u);
+  for (std::uint32_t m = list.mirror_offset[0]; m < list.mirror_offset[3]; ++m) {
+    const std::uint32_t i = list.first[m], j = list.second[m];
+    const std::uint32_t original = list.row_offset[i];
+    ASSERT_EQ(list.row_offset[i + 1] - original, 1u);
+    EXPECT_EQ(list.second[original], j);
+    EXPECT_EQ(list.shear[m].x, list.shear[original].x);
+    EXPECT_EQ(list.shear[m].z, -2e-6);
+    EXPECT_EQ(list.touching[m], 1);
+    // The second particle's incidence entry is the mirror; the original is still in `incidence`.
+    ASSERT_EQ(list.incidence_offset[j + 1] - list.incidence_offset[j], 1u);
+    EXPECT_EQ(list.mirror_incidence[list.incidence_offset[j]], m);
+    EXPECT_EQ(list.incidence[list.incidence_offset[j]], original);
+  }
+  // Pairs within one thread's rows keep their own entry.
+  const std::uint32_t inside = list.incidence_offset[1];
+  EXPECT_EQ(list.mirror_incidence[inside], list.incidence[inside]);
+  // Another split makes the mirrors stale; dropping them leaves the list as it was built.
+  list.row_split = {0, 6, static_cast<std::size_t>(count)};
+  EXPECT_FALSE(list.mirrors_current());
+  list.drop_mirrors();
+  EXPECT_EQ(list.first.size(), list.pair_count());
+  EXPECT_EQ(list.shear.size(), list.pair_count());
+  EXPECT_EQ(list.touching_count(), list.pair_count());
+  list.make_mirrors();
+  EXPECT_EQ(list.first.size(), list.pair_count() + 1);
+  EXPECT_EQ(list.saved_contacts().size(), list.pair_count());  // mirrors are not saved
+  list.build(p, box(false), 0.1);
+  EXPECT_FALSE(list.mirrors_current());
+  EXPECT_EQ(list.first.size(), list.pair_count());
+  EXPECT_EQ(list.touching_count(), list.pair_count());  // history kept, once per pair
+}
+
 TEST(NeighborList, RebuildNeededAfterHalfTheSkin) {
   ParticleStore p = line_of_spheres();
   const Domain d = box(false);
