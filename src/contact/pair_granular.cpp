@@ -357,14 +357,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     list.drop_mirrors();
     hertz_row_split(list, n, threads, false);
   }
-  const std::vector<std::uint32_t>& incidence = threads > 1 ? list.mirror_incidence : list.incidence;
+  const std::uint32_t* const incidence = threads > 1 ? list.mirror_incidence.data() : list.incidence.data();
 
   // A member's busy time counts from here, when the job is handed out: a worker that starts
   // later (the job reaches its core some 100 ns to 1 us after) also finishes later, and the
   // split makes up for that too.
   using Clock = std::chrono::steady_clock;
   const Clock::time_point job_start = team > 1 ? Clock::now() : Clock::time_point{};
-  ThreadTeam::instance().run(team, [&](const TeamMember& member) {
+  ThreadTeam::instance().run(team, [&, incidence](const TeamMember& member) {
     const auto thread = static_cast<std::size_t>(member.thread());
     const auto begin = static_cast<std::ptrdiff_t>(list.row_split[thread]),
                end = static_cast<std::ptrdiff_t>(list.row_split[thread + 1]);
