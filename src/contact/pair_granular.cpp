@@ -233,6 +233,7 @@ constexpr std::size_t kParticleCost = 1;
 constexpr double kSplitTolerance = 0.005;
 
 /// The rows of each thread for the Hertz pair loop, list.row_split[0..threads]: contiguous,
+/// starting at multiples of NeighborList::kRowAlignment,
 /// with work (pairs + kContactCost x contacts + kParticleCost x particles) in proportion to
 /// the threads' speeds (list.thread_speed: even on a quiet machine), the contacts counted in
 /// the previous evaluation's lists (each in increasing pair order, the threads' lists one after
@@ -282,7 +283,10 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
       else
         hi = mid;
     }
-    split[t] = static_cast<std::size_t>(lo);
+    // To the nearest multiple of kRowAlignment (fix freeze's blocks are then one thread's).
+    constexpr std::ptrdiff_t align = NeighborList::kRowAlignment;
+    const std::ptrdiff_t aligned = std::min(n, (lo + align / 2) / align * align);
+    split[t] = static_cast<std::size_t>(std::max(aligned, static_cast<std::ptrdiff_t>(split[t - 1])));
   }
   if (keep_close && have_split) {
     double moved = 0.0;
@@ -330,8 +334,11 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
 /// number of threads and any split.
 /// With FromZero the particles' sums are set rather than added, and `body` (when given) is
 /// added to each of its group's particles that are not frozen, as fix gravity adds it.
+/// With `rows`, each thread then does rows->after_sums on its rows, waits for the others at a
+/// barrier and does rows->after_barrier (its busy time ends before the barrier).
 template <bool FromZero>
-void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAcceleration* body = nullptr) {
+void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAcceleration* body = nullptr,
+                         const RowWork* rows = nullptr) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
   const MinimumImage image = sim.domain.image();
@@ -498,7 +505,12 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       P.torque[k] += torque;
       if ((P.mask[k] & body_bit) && !P.frozen[k]) P.f[k] += P.mass[k] * acceleration;
     }
+    if (rows) rows->after_sums(begin, end);
     if (timed) list.thread_busy[thread] = std::chrono::duration<double>(Clock::now() - job_start).count();
+    if (rows) {
+      member.barrier();
+      rows->after_barrier(begin, end);
+    }
   });
   list.update_thread_speeds();
 }
@@ -596,6 +608,13 @@ void PairGranular::compute(Simulation& sim) const {
     dispatch_rolling<NormalModel::Hertz>(sim, *this);
   else
     dispatch_rolling<NormalModel::Hooke>(sim, *this);
+}
+
+bool PairGranular::compute_from_zero_then(Simulation& sim, const BodyAcceleration* body,
+                                          const RowWork& rows) const {
+  if (!has_row_loop()) return false;
+  compute_hertz_pairs<true>(sim, *this, body, &rows);
+  return true;
 }
 
 bool PairGranular::compute_from_zero(Simulation& sim, const BodyAcceleration* body) const {

@@ -3,6 +3,7 @@
 /// template parameter of the pair loop, chosen once per force evaluation by a switch.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,17 @@ struct Simulation;
 struct BodyAcceleration {
   Vec3 acceleration;
   unsigned group_bit = 0;
+};
+
+/// Work on each thread's own rows [begin, end) of the Hertz pair loop, in its parallel region
+/// right after that thread's sums (PairGranular::compute_from_zero_then): after_sums first, then,
+/// once every thread got there, after_barrier (the barrier lets it change what other threads'
+/// contacts read: velocities and spins). One virtual call per thread and step.
+class RowWork {
+ public:
+  virtual ~RowWork() = default;
+  virtual void after_sums(std::ptrdiff_t begin, std::ptrdiff_t end) const = 0;
+  virtual void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const = 0;
 };
 
 /// `pair_style gran model hertz tangential history [rolling_friction cdt|epsd]` (LIGGGHTS) or
@@ -53,6 +65,14 @@ class PairGranular {
   /// bits of the fix that adds it next; returns whether it did (the other loops leave it to the
   /// fix).
   bool compute_from_zero(Simulation& sim, const BodyAcceleration* body = nullptr) const;
+  /// compute_from_zero with `body`, then `rows` on each thread's rows, all in one parallel
+  /// region: only the Hertz loop without rolling resistance offers it. Returns false, having
+  /// done nothing, for the other loops.
+  bool compute_from_zero_then(Simulation& sim, const BodyAcceleration* body, const RowWork& rows) const;
+  /// Whether compute_from_zero_then can run (the Hertz loop without rolling resistance).
+  [[nodiscard]] bool has_row_loop() const {
+    return settings_.normal == NormalModel::Hertz && settings_.rolling == RollingModel::None;
+  }
   /// The same forces through the scalar reference loop only (no SIMD lanes): the tests check
   /// that compute() gives its bits.
   void compute_reference(Simulation& sim) const;

@@ -3,6 +3,7 @@
 /// fixes were defined, as LAMMPS does; a virtual call per fix and step, never per particle pair.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
@@ -69,6 +70,18 @@ class Fix {
   [[nodiscard]] virtual bool modifies_forces() const { return true; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
+  /// True for a fix whose post_force and final_integrate act on each particle alone: what they
+  /// read of a particle is its own state (and the fix's own data for it), what they write its
+  /// own force, torque, velocity and spin. The run may then call, on each thread, before_rows
+  /// once (on the calling thread, before the pair loop), post_force_rows and, after a barrier,
+  /// final_integrate_rows for that thread's rows [begin, end) of the pair loop, in place of
+  /// post_force and final_integrate (run_steps: one parallel region a step instead of three).
+  /// The rows of all threads cover every particle once; the results must be those of
+  /// post_force and final_integrate, to the bit.
+  [[nodiscard]] virtual bool acts_per_particle() const { return false; }
+  virtual void before_rows(Simulation&) {}
+  virtual void post_force_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
+  virtual void final_integrate_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
 
  private:
   std::string id_;

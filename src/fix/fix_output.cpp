@@ -95,6 +95,7 @@ class FixAveTime : public Fix {
   }
   const char* style() const override { return "ave/time"; }
   bool modifies_forces() const override { return false; }
+  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
   void end_of_step(Simulation& sim) override {
     if (sim.step < next_output_ - (repeat_ - 1) * every_) return;
@@ -219,6 +220,7 @@ class FixPrint : public Fix {
   }
   const char* style() const override { return "print"; }
   bool modifies_forces() const override { return false; }
+  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
   void end_of_step(Simulation& sim) override {
     if (sim.step % every_ != 0 || sim.step == last_step_) return;
@@ -273,6 +275,7 @@ class FixHalt : public Fix {
   }
   const char* style() const override { return "halt"; }
   bool modifies_forces() const override { return false; }
+  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
   void end_of_step(Simulation& sim) override {
     // Checked on the steps of a run, not on its first state (as LAMMPS does).

@@ -59,17 +59,22 @@ class FixNveSphere : public Fix {
   }
 
   void final_integrate(Simulation& sim) override {
+    const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
+      final_integrate_rows(sim, begin, end);
+    });
+  }
+  bool acts_per_particle() const override { return true; }
+  void final_integrate_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const double half = 0.5 * sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
-    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
-      const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
-      sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-        verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
-                           p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
-                           sim.dt, lo, hi);
-      });
+    sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+      verlet_half<false>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                         p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit, half,
+                         sim.dt, lo, hi);
     });
   }
 
@@ -125,6 +130,13 @@ class FixGravity : public Fix {
       if ((p.mask[i] & bit) && !p.frozen[i]) p.f[i] += p.mass[i] * acceleration_;
     });
   }
+  bool acts_per_particle() const override { return true; }
+  void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
+    ParticleStore& p = sim.particles;
+    const unsigned bit = group_bit();
+    for (std::ptrdiff_t i = begin; i < end; ++i)
+      if ((p.mask[i] & bit) && !p.frozen[i]) p.f[i] += p.mass[i] * acceleration_;
+  }
   std::optional<double> scalar(const Simulation&) const override { return norm(acceleration_); }
   std::optional<Vec3> gravity() const override { return acceleration_; }
 
@@ -150,19 +162,31 @@ class FixFreeze : public Fix {
       p.omega[i] = Vec3{};
     }
   }
-  /// Zeroes the group's forces and torques, split over the threads in blocks of particles; the
-  /// total force is summed block by block in memory order, whatever the thread count. Only the
-  /// frozen particles are looked at (the group's are all frozen: setup).
+  /// Zeroes the group's forces and torques, keeping the total force for f_ID: summed in blocks
+  /// of NeighborList::kRowAlignment particles in memory order, then block by block, whatever
+  /// the thread count (each block is one thread's in post_force_rows too: the pair loop's
+  /// thread borders are multiples of it). Only the frozen particles are looked at (the group's
+  /// are all frozen: setup).
   void post_force(Simulation& sim) override {
+    before_rows(sim);
+    const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
+    const auto blocks = static_cast<std::ptrdiff_t>(block_force_.size());
+    parallel_for(blocks, kParallelMinimum / kBlock,
+                 [&](std::ptrdiff_t b) { post_force_rows(sim, b * kBlock, std::min(n, (b + 1) * kBlock)); });
+  }
+  bool acts_per_particle() const override { return true; }
+  void before_rows(Simulation& sim) override {
+    const std::size_t n = sim.particles.size();
+    block_force_.resize((n + kBlock - 1) / kBlock);  // every block is written by post_force_rows
+  }
+  /// The blocks of [begin, end), which starts at a multiple of kBlock and ends at one or at n.
+  void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
-    constexpr std::size_t kBlock = 512;
-    const std::size_t n = p.size(), blocks = (n + kBlock - 1) / kBlock;
-    block_force_.resize(blocks);  // every block is written below
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
     const unsigned bit = group_bit();
-    // One block: the group's frozen particles of [begin, end), their force summed, then zeroed.
-    auto zero_block = [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    for (std::ptrdiff_t block = begin; block < end; block += kBlock) {
       Vec3 sum;
-      sim.neighbors.for_frozen(begin, end, static_cast<std::ptrdiff_t>(n),
+      sim.neighbors.for_frozen(block, std::min(end, block + kBlock), n,
                                [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
                                  for (std::ptrdiff_t i = lo; i < hi; ++i) {
                                    if (!(p.mask[i] & bit)) continue;
@@ -171,23 +195,21 @@ class FixFreeze : public Fix {
                                    p.torque[i] = Vec3{};
                                  }
                                });
-      return sum;
-    };
-    const auto block = static_cast<std::ptrdiff_t>(kBlock);
-    parallel_for(static_cast<std::ptrdiff_t>(blocks), kParallelMinimum / block, [&](std::ptrdiff_t b) {
-      block_force_[static_cast<std::size_t>(b)] =
-          zero_block(b * block, std::min(static_cast<std::ptrdiff_t>(n), (b + 1) * block));
-    });
-    Vec3 total;
-    for (const Vec3& sum : block_force_) total += sum;
-    force_ = total;
+      block_force_[static_cast<std::size_t>(block / kBlock)] = sum;
+    }
   }
   // Unfix needs nothing: each run clears the frozen flags and the freeze fixes set them again.
-  std::optional<double> scalar(const Simulation&) const override { return norm(force_); }
+  /// The blocks' sums are added here, when asked for: they are written by the threads that own
+  /// the blocks, and reading them all every step would pass their cache lines between cores.
+  std::optional<double> scalar(const Simulation&) const override {
+    Vec3 total;
+    for (const Vec3& sum : block_force_) total += sum;
+    return norm(total);
+  }
 
  private:
-  Vec3 force_;
-  std::vector<Vec3> block_force_;  ///< per block of particles, summed in order into force_
+  static constexpr auto kBlock = static_cast<std::ptrdiff_t>(NeighborList::kRowAlignment);
+  std::vector<Vec3> block_force_;  ///< per block of particles at the last post_force
 };
 
 /// `fix ID group viscous GAMMA`: a drag F = -GAMMA v (N s/m), as in LAMMPS.
@@ -201,9 +223,13 @@ class FixViscous : public Fix {
   }
   const char* style() const override { return "viscous"; }
   void post_force(Simulation& sim) override {
+    post_force_rows(sim, 0, static_cast<std::ptrdiff_t>(sim.particles.size()));
+  }
+  bool acts_per_particle() const override { return true; }
+  void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const unsigned bit = group_bit();
-    for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::ptrdiff_t i = begin; i < end; ++i)
       if (p.mask[i] & bit) p.f[i] -= gamma_ * p.v[i];
   }
 
@@ -280,6 +306,7 @@ class FixPropertyGlobal : public Fix {
   }
   const char* style() const override { return "property/global"; }
   bool modifies_forces() const override { return false; }
+  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
  private:
   std::string name_;

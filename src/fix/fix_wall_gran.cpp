@@ -1,5 +1,6 @@
 #include "fix/fix_wall_gran.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -110,11 +111,20 @@ class FixWallGran : public Fix {
   }
 
   void post_force(Simulation& sim) override {
+    before_rows(sim);
+    dispatch(sim, 0, static_cast<std::ptrdiff_t>(candidates_.size()), true);
+  }
+  bool acts_per_particle() const override { return true; }
+  void before_rows(Simulation& sim) override {
     restored_normal_force_.reset();
-    switch (settings_.normal) {
-      case NormalModel::Hertz: dispatch<NormalModel::Hertz>(sim); break;
-      case NormalModel::Hooke: dispatch<NormalModel::Hooke>(sim); break;
-    }
+    update_candidates(sim);
+  }
+  /// The candidates among particles [begin, end) (candidates_ is in memory order).
+  void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
+    const auto from =
+        std::lower_bound(candidates_.begin(), candidates_.end(), static_cast<std::uint32_t>(begin));
+    const auto to = std::lower_bound(from, candidates_.end(), static_cast<std::uint32_t>(end));
+    dispatch(sim, from - candidates_.begin(), to - candidates_.begin(), false);
   }
 
   /// f_ID: total normal force the wall exerts on the particles (N), summed in a fixed order.
@@ -130,12 +140,24 @@ class FixWallGran : public Fix {
     return total;
   }
 
+  /// The contacts of candidates [first, last) (split over the team when `parallel`), with the
+  /// run's contact law.
+  void dispatch(Simulation& sim, std::ptrdiff_t first, std::ptrdiff_t last, bool parallel) {
+    switch (settings_.normal) {
+      case NormalModel::Hertz: dispatch_rolling<NormalModel::Hertz>(sim, first, last, parallel); break;
+      case NormalModel::Hooke: dispatch_rolling<NormalModel::Hooke>(sim, first, last, parallel); break;
+    }
+  }
   template <NormalModel Normal>
-  void dispatch(Simulation& sim) {
+  void dispatch_rolling(Simulation& sim, std::ptrdiff_t first, std::ptrdiff_t last, bool parallel) {
     switch (settings_.rolling) {
-      case RollingModel::None: apply<Normal, RollingModel::None>(sim); break;
-      case RollingModel::ConstantTorque: apply<Normal, RollingModel::ConstantTorque>(sim); break;
-      case RollingModel::ElasticPlastic: apply<Normal, RollingModel::ElasticPlastic>(sim); break;
+      case RollingModel::None: apply<Normal, RollingModel::None>(sim, first, last, parallel); break;
+      case RollingModel::ConstantTorque:
+        apply<Normal, RollingModel::ConstantTorque>(sim, first, last, parallel);
+        break;
+      case RollingModel::ElasticPlastic:
+        apply<Normal, RollingModel::ElasticPlastic>(sim, first, last, parallel);
+        break;
     }
   }
 
@@ -161,12 +183,10 @@ class FixWallGran : public Fix {
   }
 
   template <NormalModel Normal, RollingModel Rolling>
-  void apply(Simulation& sim) {
-    update_candidates(sim);
+  void apply(Simulation& sim, std::ptrdiff_t first, std::ptrdiff_t last, bool parallel) {
     ParticleStore& p = sim.particles;
     const double dt = sim.dt;
-    const auto count = static_cast<std::ptrdiff_t>(candidates_.size());
-    parallel_for(count, kParallelMinimum, [&](std::ptrdiff_t k) {
+    auto contact = [&](std::ptrdiff_t k) {
       const std::uint32_t i = candidates_[k];
       const double gap = p.x[i][axis_] - position_;
       const double distance = std::fabs(gap);
@@ -194,7 +214,12 @@ class FixWallGran : public Fix {
       p.torque[i] += p.radius[i] * result.lever;
       if constexpr (Rolling != RollingModel::None) p.torque[i] += result.rolling_torque;
       normal_force_[k] = dot(result.force, s.n);
-    });
+    };
+    if (parallel) {
+      parallel_for(last - first, kParallelMinimum, [&](std::ptrdiff_t k) { contact(first + k); });
+    } else {
+      for (std::ptrdiff_t k = first; k < last; ++k) contact(k);
+    }
   }
 
   int axis_ = 0;

@@ -121,7 +121,10 @@ class NeighborList {
   /// How many of contact_scratch the last Hertz evaluation filled (one per thread).
   std::size_t contact_lists = 0;
   /// The Hertz pair loop's rows per thread: thread t has [row_split[t], row_split[t+1]).
+  /// Every split point but the last (n) is a multiple of kRowAlignment, so that a per-particle
+  /// loop may keep sums by blocks of that many rows and each block is one thread's (fix freeze).
   std::vector<std::size_t> row_split;
+  static constexpr std::size_t kRowAlignment = 32;
   /// Evaluations since the Hertz pair loop last worked out a split; it does so after each
   /// build and every kSplitInterval evaluations (keeping the split unless it moves enough work
   /// to be worth new mirror pairs).

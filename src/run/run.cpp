@@ -82,22 +82,68 @@ bool uses_rolling(const Simulation& sim) {
 /// (without one they are zeroed), then the fixes add theirs.
 /// When the first fix to touch the forces is a gravity field, the Hertz pair loop adds its
 /// m g in its last pass over the particles (the bits the fix gives, one pass fewer per step).
+/// The first fix to touch the forces when it is a gravity field, and its acceleration (else
+/// none): the Hertz pair loop may add it in the fix's place (compute_forces).
+std::pair<const Fix*, std::optional<BodyAcceleration>> first_gravity(const Simulation& sim) {
+  const auto first = std::find_if(sim.fixes.begin(), sim.fixes.end(),
+                                  [](const std::unique_ptr<Fix>& fix) { return fix->modifies_forces(); });
+  if (first != sim.fixes.end())
+    if (const std::optional<Vec3> g = (*first)->gravity())
+      return {first->get(), BodyAcceleration{*g, (*first)->group_bit()}};
+  return {nullptr, std::nullopt};
+}
+
 void compute_forces(Simulation& sim) {
   const Fix* fused = nullptr;
   if (!sim.pair) {
     std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
     std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
   } else {
-    const auto first = std::find_if(sim.fixes.begin(), sim.fixes.end(),
-                                    [](const std::unique_ptr<Fix>& fix) { return fix->modifies_forces(); });
-    std::optional<BodyAcceleration> body;
-    if (first != sim.fixes.end())
-      if (const std::optional<Vec3> g = (*first)->gravity())
-        body = BodyAcceleration{*g, (*first)->group_bit()};
-    if (sim.pair->compute_from_zero(sim, body ? &*body : nullptr)) fused = first->get();
+    const auto [gravity, body] = first_gravity(sim);
+    if (sim.pair->compute_from_zero(sim, body ? &*body : nullptr)) fused = gravity;
   }
   for (auto& fix : sim.fixes)
     if (fix.get() != fused) fix->post_force(sim);
+}
+
+/// The fixes' post_force_rows, then after the barrier their final_integrate_rows, on a thread's
+/// rows of the pair loop (the gravity the pair loop added is skipped).
+class FixRows final : public RowWork {
+ public:
+  FixRows(Simulation& sim, const Fix* fused) : sim_(sim), fused_(fused) {}
+  void after_sums(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
+    for (auto& fix : sim_.fixes)
+      if (fix.get() != fused_) fix->post_force_rows(sim_, begin, end);
+  }
+  void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
+    for (auto& fix : sim_.fixes) fix->final_integrate_rows(sim_, begin, end);
+  }
+
+ private:
+  Simulation& sim_;
+  const Fix* fused_;
+};
+
+/// The step's forces (compute_forces), then every fix's final_integrate. When the pair style has
+/// the Hertz loop and every fix acts per particle (Fix::acts_per_particle), the fixes'
+/// post_force and final_integrate run on each thread's rows in the pair loop's parallel region
+/// (PairGranular::compute_from_zero_then), the same bits: one parallel region instead of three
+/// or four a step, and the forces and velocities of a thread's particles stay in its core's
+/// cache between the pair loop and the integration.
+void forces_and_final_integrate(Simulation& sim) {
+  const bool per_particle = sim.pair && sim.pair->has_row_loop() &&
+                            std::all_of(sim.fixes.begin(), sim.fixes.end(),
+                                        [](const auto& fix) { return fix->acts_per_particle(); });
+  if (per_particle) {
+    const auto [gravity, body] = first_gravity(sim);
+    const Fix* fused = body ? gravity : nullptr;
+    for (auto& fix : sim.fixes)
+      if (fix.get() != fused) fix->before_rows(sim);
+    const FixRows rows(sim, fused);
+    if (sim.pair->compute_from_zero_then(sim, body ? &*body : nullptr, rows)) return;
+  }
+  compute_forces(sim);
+  for (auto& fix : sim.fixes) fix->final_integrate(sim);
 }
 
 /// The first half of a step's integration: every fix's initial_integrate, then the follow-up
@@ -303,8 +349,7 @@ void run_steps(Interpreter& in, long long steps) {
       sim.neighbors.build(sim.particles, sim.domain, neighbor.skin, uses_rolling(sim));
       last_build = sim.step;
     }
-    compute_forces(sim);
-    for (auto& fix : sim.fixes) fix->final_integrate(sim);
+    forces_and_final_integrate(sim);
     ++sim.state_version;
     for (auto& compute : sim.computes) compute->end_of_step(sim);
     for (auto& fix : sim.fixes) fix->end_of_step(sim);

@@ -1,0 +1,110 @@
+// A run whose fixes all act per particle does their post_force and final_integrate on each
+// thread's rows inside the Hertz pair loop's parallel region (run.cpp, FixRows); one fix that
+// does not makes the run take the fixes' own loops. Both give the same bits, on one and on two
+// threads: positions, velocities, spins, forces, and the totals of fix freeze and fix wall/gran.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <atomic>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/simulation.h"
+#include "fix/fix.h"
+#include "support/dem_fixture.h"
+
+namespace talus {
+namespace {
+
+/// Does nothing, and counts the calls of its row hooks.
+class CountingFix : public Fix {
+ public:
+  explicit CountingFix(bool per_particle) : Fix("counting", "all", 1u), per_particle_(per_particle) {}
+  const char* style() const override { return "counting"; }
+  bool modifies_forces() const override { return false; }
+  bool acts_per_particle() const override { return per_particle_; }
+  void post_force_rows(Simulation&, std::ptrdiff_t begin, std::ptrdiff_t end) override {
+    rows_.fetch_add(static_cast<std::size_t>(end - begin));
+    calls_.fetch_add(1);
+  }
+  [[nodiscard]] std::size_t calls() const { return calls_.load(); }
+  [[nodiscard]] std::size_t rows() const { return rows_.load(); }
+
+ private:
+  bool per_particle_;
+  std::atomic<std::size_t> calls_{0}, rows_{0};
+};
+
+/// A pile of 2,400 grains (enough for two threads) on a frozen base between two walls, with a
+/// viscous drag on part of it, 300 steps after it was built.
+struct RunResult {
+  std::vector<Vec3> x, v, omega, f;
+  double freeze_force = 0.0, wall_force = 0.0;
+  std::size_t row_calls = 0, rows = 0;
+};
+
+RunResult run_pile(int threads, bool per_particle) {
+  testing::ScriptRunner runner;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  runner.run(
+      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\n"
+      "create_box 2 box\nmaterial * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"
+      "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
+      "region base block 0 0.06 0 0.001 0 0.006\n"
+      "create_particles 2 lattice base diameter constant 0.001 density 2650\n"
+      "region column block 0 0.02 0.001 0.02 0 0.006\n"
+      "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
+      "group base type 2\nregion top block INF INF 0.012 INF INF INF\ngroup top region top\n"
+      "fix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
+      "fix back all wall/gran xplane 0 type 1\nfix front all wall/gran xplane 0.021 type 1\n"
+      "fix drag top viscous 1e-5\nfix move all nve/sphere\nrun 200\n");
+  Simulation& sim = runner.interpreter().simulation();
+  auto counting = std::make_unique<CountingFix>(per_particle);
+  CountingFix* counter = counting.get();
+  sim.fixes.push_back(std::move(counting));
+  runner.run("run 300\n");
+  omp_set_num_threads(before);
+  RunResult result{sim.particles.x, sim.particles.v, sim.particles.omega, sim.particles.f};
+  for (auto& fix : sim.fixes) {
+    if (fix->id() == "glue") result.freeze_force = fix->scalar(sim).value_or(-1.0);
+    if (fix->id() == "back") result.wall_force = fix->scalar(sim).value_or(-1.0);
+  }
+  result.row_calls = counter->calls();
+  result.rows = counter->rows();
+  return result;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+TEST(FixRows, RowsInThePairLoopGiveTheBitsOfTheFixesOwnLoops) {
+  const RunResult reference = run_pile(1, false);
+  EXPECT_EQ(reference.row_calls, 0u);  // a fix that is not per particle: the fixes' own loops
+  EXPECT_GT(reference.freeze_force, 0.0);
+  EXPECT_GT(reference.wall_force, 0.0);
+  for (const int threads : {1, 2})
+    for (const bool per_particle : {true, false}) {
+      if (threads == 1 && !per_particle) continue;
+      const RunResult result = run_pile(threads, per_particle);
+      const std::string how =
+          std::to_string(threads) + " thread(s), " + (per_particle ? "rows" : "own loops");
+      // 300 steps, each calling the row hooks once per thread, the threads' rows covering
+      // every particle once.
+      const std::size_t expected_calls = per_particle ? 300u * static_cast<std::size_t>(threads) : 0u;
+      EXPECT_EQ(result.row_calls, expected_calls) << how;
+      EXPECT_EQ(result.rows, per_particle ? 300u * result.x.size() : 0u) << how;
+      EXPECT_TRUE(same_bits(result.x, reference.x)) << "positions differ, " << how;
+      EXPECT_TRUE(same_bits(result.v, reference.v)) << "velocities differ, " << how;
+      EXPECT_TRUE(same_bits(result.omega, reference.omega)) << "spins differ, " << how;
+      EXPECT_TRUE(same_bits(result.f, reference.f)) << "forces differ, " << how;
+      EXPECT_EQ(result.freeze_force, reference.freeze_force) << how;
+      EXPECT_EQ(result.wall_force, reference.wall_force) << how;
+    }
+}
+
+}  // namespace
+}  // namespace talus
