@@ -78,10 +78,11 @@ void ThreadTeam::run_job(int threads, void* context, Invoke invoke) {
   threads = std::min(threads, kMaxThreads);
   grow(threads);
   static const auto cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  spins_.store(threads > cores ? kOversubscribedSpins : kSpins, std::memory_order_relaxed);
+  // Written only when it changes: every write takes the line from the workers that read it.
+  const int spins = threads > cores ? kOversubscribedSpins : kSpins;
+  if (spins_.load(std::memory_order_relaxed) != spins) spins_.store(spins, std::memory_order_relaxed);
   context_ = context;
   invoke_ = invoke;
-  failed_.store(false, std::memory_order_relaxed);
   finished_.store(0, std::memory_order_relaxed);
   const std::uint64_t number = (job_.load(std::memory_order_relaxed) >> kCountBits) + 1;
   // Publishes the job (release); a worker that went to sleep before it is woken, one that is
@@ -94,13 +95,13 @@ void ThreadTeam::run_job(int threads, void* context, Invoke invoke) {
   } catch (...) {
     if (!failed_.exchange(true)) failure_ = std::current_exception();
   }
-  const int spins = spins_.load(std::memory_order_relaxed);
   for (int finished = finished_.load(std::memory_order_acquire); finished < threads - 1;
        finished = finished_.load(std::memory_order_acquire))
     wait_for_change(finished_, finished, caller_sleepers_, spins);
   if (failed_.load(std::memory_order_acquire)) {
     std::exception_ptr failure = std::move(failure_);
     failure_ = nullptr;
+    failed_.store(false, std::memory_order_relaxed);
     std::rethrow_exception(failure);
   }
 }

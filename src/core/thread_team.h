@@ -76,21 +76,23 @@ class ThreadTeam {
   void grow(int threads);
 
   std::vector<std::thread> workers_;
-  // The job being run: published by a new generation_, read by the workers after it.
-  void* context_ = nullptr;
-  Invoke invoke_ = nullptr;
   std::exception_ptr failure_;
-  std::atomic<bool> failed_{false};
-  // Job number << 16 | member count, in one word so that a worker reads both consistently.
+  std::atomic<bool> failed_{false};  ///< set by the member that failed, cleared by the caller
+  // Job number << 16 | member count, in one word so that a worker reads both consistently; the
+  // job's body and the stop flag on the same cache line, so that a worker that sees a new job
+  // number has them too (one line passes between the cores to start a job, not two or three).
   alignas(64) std::atomic<std::uint64_t> job_{0};
+  void* context_ = nullptr;  ///< written before job_ (release), read after it (acquire)
+  Invoke invoke_ = nullptr;
+  std::atomic<bool> stop_{false};
   alignas(64) std::atomic<int> finished_{0};
   alignas(64) std::atomic<int> sleepers_{0};  ///< workers asleep on job_
   std::atomic<int> caller_sleepers_{0};       ///< 1 while the caller sleeps on finished_
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint32_t> barrier_generation_{0};
   std::atomic<int> barrier_sleepers_{0};
-  std::atomic<int> spins_{1};  ///< spins before yielding or sleeping (thread_team.cpp)
-  std::atomic<bool> stop_{false};
+  alignas(64) std::atomic<int> spins_{
+      1};  ///< spins before sleeping (thread_team.cpp); written when it changes
 };
 
 /// Members for a loop of n items: the thread count (omp_get_max_threads()) when n >= minimum,
