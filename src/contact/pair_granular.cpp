@@ -325,10 +325,11 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
 /// touched in the step before: evaluating another thread's share, or summing the results of
 /// pairs another thread evaluated, would pass those cache lines between the cores. (In the
 /// benchmark collapse on two cores far apart, the mirrors took the particles' sums from 1.33x
-/// to 1.0x the one-thread cost, for 3 % more contacts evaluated.) The rows are split so that their work
-/// (pairs, contacts of the previous evaluation, particles) is in proportion to the speed each thread showed
-/// in the steps before (its work over the time it was busy, not waiting at a barrier: hertz_row_split and
-/// NeighborList::update_thread_speeds), and the integrator takes the same split.
+/// to 1.0x the one-thread cost, for 3 % more contacts evaluated.) The rows are split so that
+/// their work (pairs, contacts of the previous evaluation, particles) is in proportion to the
+/// speed each thread showed in the steps before (its work over the time it was busy:
+/// hertz_row_split and NeighborList::update_thread_speeds), and the integrator takes the same
+/// split.
 /// Every sum runs in the order of compute_pairs (partners by global id, from zero forces), and a
 /// lane computes what the scalar code computes, so the two loops give the same bits, for any
 /// number of threads and any split.
@@ -389,7 +390,8 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     TouchCounts found = find_touching(
         list.first.data() + first_pair, list.second.data() + first_pair, P.x.data(), P.radius.data(), image,
         first_pair, range, list.touching.data() + first_pair, scratch.pair.data(), scratch.opened.data());
-    // This thread's mirror pairs, listed after its rows' pairs (the row sums below stop before them).
+    // This thread's mirror pairs, listed after its rows' pairs (the row sums below stop before
+    // them: their indices are above every row's).
     if (end_mirror > first_mirror) {
       const TouchCounts mirrored = find_touching(
           list.first.data() + first_mirror, list.second.data() + first_mirror, P.x.data(), P.radius.data(),

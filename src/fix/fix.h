@@ -77,7 +77,8 @@ class Fix {
   /// final_integrate_rows for that thread's rows [begin, end) of the pair loop, in place of
   /// post_force and final_integrate (run_steps: one parallel region a step instead of three).
   /// The rows of all threads cover every particle once; the results must be those of
-  /// post_force and final_integrate, to the bit.
+  /// post_force and final_integrate, to the bit. The row hooks must not throw (the other
+  /// threads would wait at the barrier for ever).
   [[nodiscard]] virtual bool acts_per_particle() const { return false; }
   virtual void before_rows(Simulation&) {}
   virtual void post_force_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
