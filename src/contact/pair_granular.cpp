@@ -479,33 +479,55 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     const bool add_body = FromZero && body != nullptr;
     const Vec3 acceleration = add_body ? body->acceleration : Vec3{};
     const unsigned body_bit = add_body ? body->group_bit : 0U;
+    // Local pointers: the stores to the sums cannot then make the compiler load them again.
+    const std::uint32_t* const contacts = scratch.pair.data();
+    const std::uint32_t* const row_offset = list.row_offset.data();
+    const std::uint32_t* const incidence_offset = list.incidence_offset.data();
+    const PairResult* const results = list.pair_result.data();
+    const double* const radii = P.radius.data();
+    const double* const masses = P.mass.data();
+    const unsigned* const mask = P.mask.data();
+    const std::uint8_t* const frozen = P.frozen.data();
+    Vec3* const forces = P.f.data();
+    Vec3* const torques = P.torque.data();
+    // Frozen particles without a pair (NeighborList::idle_ranges) get +0, as the sums below
+    // would give them; with FromZero only (adding +0 would turn a -0 into +0).
+    auto idle = std::lower_bound(
+        list.idle_ranges.begin(), list.idle_ranges.end(), begin,
+        [](const auto& r, std::ptrdiff_t at) { return static_cast<std::ptrdiff_t>(r.second) <= at; });
     for (std::ptrdiff_t k = begin; k < end; ++k) {
-      const double radius = P.radius[k];
+      if constexpr (FromZero) {
+        if (idle != list.idle_ranges.end() && k >= static_cast<std::ptrdiff_t>(idle->first)) {
+          const std::ptrdiff_t stop = std::min(end, static_cast<std::ptrdiff_t>(idle->second));
+          std::fill(P.f.begin() + k, P.f.begin() + stop, Vec3{});
+          std::fill(P.torque.begin() + k, P.torque.begin() + stop, Vec3{});
+          k = stop - 1;
+          ++idle;
+          continue;
+        }
+      }
+      const double radius = radii[k];
       Vec3 row_force, row_torque;
-      for (const std::uint32_t row_end = list.row_offset[k + 1];
-           contact < count && scratch.pair[contact] < row_end; ++contact) {
-        const PairResult& result = list.pair_result[scratch.pair[contact]];
+      for (const std::uint32_t row_end = row_offset[k + 1]; contact < count && contacts[contact] < row_end;
+           ++contact) {
+        const PairResult& result = results[contacts[contact]];
         row_force += result.force;
         row_torque += radius * result.lever;
       }
-      // From zero: +0 + s is s for any sum s that starts from +0 (it is never -0), so setting
-      // gives the bits of adding to zeroed arrays.
-      if constexpr (FromZero) {
-        P.f[k] = row_force;
-        P.torque[k] = row_torque;
-      } else {
-        P.f[k] += row_force;
-        P.torque[k] += row_torque;
-      }
       Vec3 force, torque;
-      for (std::uint32_t e = list.incidence_offset[k]; e < list.incidence_offset[k + 1]; ++e) {
-        const PairResult& result = list.pair_result[incidence[e]];
+      for (std::uint32_t e = incidence_offset[k]; e < incidence_offset[k + 1]; ++e) {
+        const PairResult& result = results[incidence[e]];
         force -= result.force;
         torque += radius * result.lever;
       }
-      P.f[k] += force;
-      P.torque[k] += torque;
-      if ((P.mask[k] & body_bit) && !P.frozen[k]) P.f[k] += P.mass[k] * acceleration;
+      // From zero: +0 + s is s for any sum s that starts from +0 (it is never -0), so setting
+      // gives the bits of adding to zeroed arrays.
+      Vec3 total_force = FromZero ? row_force : forces[k] + row_force;
+      const Vec3 total_torque = (FromZero ? row_torque : torques[k] + row_torque) + torque;
+      total_force += force;
+      if ((mask[k] & body_bit) && !frozen[k]) total_force += masses[k] * acceleration;
+      forces[k] = total_force;
+      torques[k] = total_torque;
     }
     if (rows) rows->after_sums(begin, end);
     if (timed) list.thread_busy[thread] = std::chrono::duration<double>(Clock::now() - job_start).count();

@@ -179,24 +179,34 @@ class FixFreeze : public Fix {
     const std::size_t n = sim.particles.size();
     block_force_.resize((n + kBlock - 1) / kBlock);  // every block is written by post_force_rows
   }
-  /// The blocks of [begin, end), which starts at a multiple of kBlock and ends at one or at n.
+  /// The blocks of [begin, end), which starts at a multiple of kBlock and ends at one or at n:
+  /// one walk over the frozen particles, each block's sum kept until the walk leaves it.
   void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const auto n = static_cast<std::ptrdiff_t>(p.size());
     const unsigned bit = group_bit();
-    for (std::ptrdiff_t block = begin; block < end; block += kBlock) {
-      Vec3 sum;
-      sim.neighbors.for_frozen(block, std::min(end, block + kBlock), n,
-                               [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                                 for (std::ptrdiff_t i = lo; i < hi; ++i) {
-                                   if (!(p.mask[i] & bit)) continue;
-                                   sum += p.f[i];
-                                   p.f[i] = Vec3{};
-                                   p.torque[i] = Vec3{};
-                                 }
-                               });
-      block_force_[static_cast<std::size_t>(block / kBlock)] = sum;
-    }
+    std::fill(block_force_.begin() + begin / kBlock, block_force_.begin() + (end + kBlock - 1) / kBlock,
+              Vec3{});
+    std::ptrdiff_t block = begin / kBlock;
+    Vec3 sum;
+    sim.neighbors.for_frozen(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+      for (std::ptrdiff_t piece = lo; piece < hi;) {  // the piece's part in each block
+        if (piece / kBlock != block) {
+          block_force_[static_cast<std::size_t>(block)] = sum;
+          block = piece / kBlock;
+          sum = Vec3{};
+        }
+        const std::ptrdiff_t piece_end = std::min(hi, (block + 1) * kBlock);
+        for (std::ptrdiff_t i = piece; i < piece_end; ++i) {
+          if (!(p.mask[i] & bit)) continue;
+          sum += p.f[i];
+          p.f[i] = Vec3{};
+          p.torque[i] = Vec3{};
+        }
+        piece = piece_end;
+      }
+    });
+    if (begin < end) block_force_[static_cast<std::size_t>(block)] = sum;
   }
   // Unfix needs nothing: each run clears the frozen flags and the freeze fixes set them again.
   /// The blocks' sums are added here, when asked for: they are written by the threads that own

@@ -159,6 +159,10 @@ class NeighborList {
   /// never change, so the integrator walks only these (for_moving), and fix freeze only the
   /// rest (for_frozen).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> moving_ranges;
+  /// The frozen particles in no pair at the last build (their contact forces are zero until the
+  /// next), as ranges [begin, end) in memory order: the base beyond the pile's reach, a quarter
+  /// of the benchmark's particles, which the Hertz loop's sums then skip.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> idle_ranges;
   /// body(begin, end) for each piece of [begin, end) that holds particles not frozen, in
   /// increasing order: the moving ranges within it when the list was built for n particles,
   /// else the whole of it. (Between two builds no particle becomes frozen or stops being

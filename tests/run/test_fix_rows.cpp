@@ -1,7 +1,8 @@
 // A run whose fixes all act per particle does their post_force and final_integrate on each
 // thread's rows inside the Hertz pair loop's parallel region (run.cpp, FixRows); one fix that
 // does not makes the run take the fixes' own loops. Both give the same bits, on one and on two
-// threads: positions, velocities, spins, forces, and the totals of fix freeze and fix wall/gran.
+// threads: positions, velocities, spins, forces, and the totals of fix freeze (which is the
+// base's total contact force) and fix wall/gran.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -42,6 +43,7 @@ class CountingFix : public Fix {
 struct RunResult {
   std::vector<Vec3> x, v, omega, f;
   double freeze_force = 0.0, wall_force = 0.0;
+  double base_force = 0.0;  ///< |total contact force on the frozen base|, from the pairs' results
   std::size_t row_calls = 0, rows = 0;
 };
 
@@ -72,6 +74,15 @@ RunResult run_pile(int threads, bool per_particle) {
     if (fix->id() == "glue") result.freeze_force = fix->scalar(sim).value_or(-1.0);
     if (fix->id() == "back") result.wall_force = fix->scalar(sim).value_or(-1.0);
   }
+  // The base's total force summed from the pairs' results, in another order than fix freeze's
+  // blocks: the pair loop keeps the force on each pair's first particle.
+  const NeighborList& list = sim.neighbors;
+  Vec3 total;
+  for (std::size_t p = 0; p < list.pair_count(); ++p) {
+    if (sim.particles.frozen[list.first[p]]) total += list.pair_result[p].force;
+    if (sim.particles.frozen[list.second[p]]) total -= list.pair_result[p].force;
+  }
+  result.base_force = norm(total);
   result.row_calls = counter->calls();
   result.rows = counter->rows();
   return result;
@@ -85,6 +96,8 @@ TEST(FixRows, RowsInThePairLoopGiveTheBitsOfTheFixesOwnLoops) {
   const RunResult reference = run_pile(1, false);
   EXPECT_EQ(reference.row_calls, 0u);  // a fix that is not per particle: the fixes' own loops
   EXPECT_GT(reference.freeze_force, 0.0);
+  // f_ID of fix freeze (summed in blocks of 32 particles) is the base's total contact force.
+  EXPECT_NEAR(reference.freeze_force, reference.base_force, 1e-12 * reference.base_force);
   EXPECT_GT(reference.wall_force, 0.0);
   for (const int threads : {1, 2})
     for (const bool per_particle : {true, false}) {
