@@ -264,59 +264,43 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   }
 
   // 3. Pairs (id_i < id_j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
-  // Each thread finds the pairs of a slab of first particles; the slabs' lists, joined in
-  // order, are the list one thread finds.
-  const int team = team_threads(static_cast<std::ptrdiff_t>(n), kParallelMinimum);
-  std::vector<std::vector<std::uint32_t>> slab_first(static_cast<std::size_t>(team)),
-      slab_second(static_cast<std::size_t>(team));
-  parallel_region(static_cast<std::ptrdiff_t>(n), kParallelMinimum, [&](const TeamMember& member) {
-    const auto [begin, end] = member.slab(static_cast<std::ptrdiff_t>(n));
-    std::vector<std::uint32_t>& found_first = slab_first[static_cast<std::size_t>(member.thread())];
-    std::vector<std::uint32_t>& found_second = slab_second[static_cast<std::size_t>(member.thread())];
-    found_first.reserve(static_cast<std::size_t>(end - begin) * 4);
-    found_second.reserve(static_cast<std::size_t>(end - begin) * 4);
-    for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {
-      const Vec3& xi = particles.x[i];
-      const int b0[3] = {bin_coordinate(xi, 0), bin_coordinate(xi, 1), bin_coordinate(xi, 2)};
-      for (int oz : offsets[2]) {
-        int bz = b0[2] + oz;
-        if (domain.periodic[2])
-          bz = (bz + bins[2]) % bins[2];
-        else if (bz < 0 || bz >= bins[2])
+  first.clear();
+  second.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& xi = particles.x[i];
+    const int b0[3] = {bin_coordinate(xi, 0), bin_coordinate(xi, 1), bin_coordinate(xi, 2)};
+    for (int oz : offsets[2]) {
+      int bz = b0[2] + oz;
+      if (domain.periodic[2])
+        bz = (bz + bins[2]) % bins[2];
+      else if (bz < 0 || bz >= bins[2])
+        continue;
+      for (int oy : offsets[1]) {
+        int by = b0[1] + oy;
+        if (domain.periodic[1])
+          by = (by + bins[1]) % bins[1];
+        else if (by < 0 || by >= bins[1])
           continue;
-        for (int oy : offsets[1]) {
-          int by = b0[1] + oy;
-          if (domain.periodic[1])
-            by = (by + bins[1]) % bins[1];
-          else if (by < 0 || by >= bins[1])
+        for (int ox : offsets[0]) {
+          int bx = b0[0] + ox;
+          if (domain.periodic[0])
+            bx = (bx + bins[0]) % bins[0];
+          else if (bx < 0 || bx >= bins[0])
             continue;
-          for (int ox : offsets[0]) {
-            int bx = b0[0] + ox;
-            if (domain.periodic[0])
-              bx = (bx + bins[0]) % bins[0];
-            else if (bx < 0 || bx >= bins[0])
-              continue;
-            const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
-            for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
-              const std::uint32_t j = bin_particles[k];
-              if (particles.id[j] <= particles.id[i]) continue;  // each pair once: first = smaller id
-              if (particles.frozen[i] && particles.frozen[j]) continue;
-              const double reach = particles.radius[i] + particles.radius[j] + skin;
-              if (norm2(domain.minimum_image(xi - particles.x[j])) < reach * reach) {
-                found_first.push_back(static_cast<std::uint32_t>(i));
-                found_second.push_back(j);
-              }
+          const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
+          for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
+            const std::uint32_t j = bin_particles[k];
+            if (particles.id[j] <= particles.id[i]) continue;  // each pair once: first = smaller id
+            if (particles.frozen[i] && particles.frozen[j]) continue;
+            const double reach = particles.radius[i] + particles.radius[j] + skin;
+            if (norm2(domain.minimum_image(xi - particles.x[j])) < reach * reach) {
+              first.push_back(static_cast<std::uint32_t>(i));
+              second.push_back(j);
             }
           }
         }
       }
     }
-  });
-  first.clear();
-  second.clear();
-  for (std::size_t t = 0; t < slab_first.size(); ++t) {
-    first.insert(first.end(), slab_first[t].begin(), slab_first[t].end());
-    second.insert(second.end(), slab_second[t].begin(), slab_second[t].end());
   }
   // Within one row, order pairs by the partner's global id.
   {
@@ -339,17 +323,15 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   refill(pair_result, pairs, PairResult{});
   refill(pair_rolling, rolling ? pairs : 0, Vec3{});
   if (!saved.empty()) {
-    // Each pair's own entries only (the map is read, not written): split over the threads.
-    parallel_for(static_cast<std::ptrdiff_t>(pairs), kParallelMinimum, [&](std::ptrdiff_t q) {
-      const auto p = static_cast<std::size_t>(q);
+    for (std::size_t p = 0; p < pairs; ++p) {
       const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
       const auto it = saved.find(PairKey(idi, idj));
-      if (it == saved.end()) return;
+      if (it == saved.end()) continue;
       const double sign = idi > idj ? -1.0 : 1.0;
       shear[p] = sign * it->second.shear;
       if (rolling) roll[p] = sign * it->second.roll;
       touching[p] = 1;
-    });
+    }
   }
 
   // 5. Rows (the pairs of each first particle) and incidence lists (the pairs where a particle
