@@ -6,7 +6,7 @@
 #                                       on a machine whose speed changes from minute to minute)
 # Prints particle-steps per second of each program, the ratios (best against best, and round by
 # round; under water / dry also from the coupling timer inside each underwater run), the
-# two-thread speed-up (dry and under water), the cost per particle-step of a 4x larger case,
+# two-thread speed-up (dry, under water, and on the 4x case), the cost per particle-step of a 4x larger case,
 # memory per particle, whether one and two threads give the same final state to the last bit,
 # and what two threads gain on this machine for plain floating-point work
 # (bench/core_pair_check.cpp).
@@ -50,7 +50,7 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2 w1 w2 x4
+declare -a lig t1 t2 w1 w2 x4 x4_2
 for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
@@ -58,6 +58,7 @@ for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all a
   w1+=("$(run_talus 1 in.bench_wet w1_$rep)")
   w2+=("$(run_talus 2 in.bench_wet w2_$rep)")
   x4+=("$(run_talus 1 in.bench_x4 x4_$rep)")  # in the rounds too: the 4x ratio is best against best
+  x4_2+=("$(run_talus 2 in.bench_x4 x4_2_$rep)")
 done
 OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
 OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" two.dump
@@ -78,6 +79,8 @@ echo "  Talus, 1 thread, wet : $w1_best   ($(rate $n "$w1_best") particle-steps/
 echo "  Talus, 2 threads, wet: $w2_best   ($(rate $n "$w2_best") particle-steps/s)"
 x4_time=$(best "${x4[@]}")
 echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
+x4_2_time=$(best "${x4_2[@]}")
+echo "  Talus, 2 threads, 4x : $x4_2_time   ($(rate $((4 * n)) "$x4_2_time") particle-steps/s)"
 echo "ratios:"
 if [ $have_liggghts = 1 ]; then
   echo "  Talus 1 thread / LIGGGHTS : $(awk -v a="$lig_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
@@ -109,6 +112,7 @@ echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN
 echo "  Talus 2 threads / 1 thread, round by round: $(round_ratios t1 t2)"
 echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
+echo "  4x case, 2 threads / 1 thread: $(awk -v a="$x4_time" -v b="$x4_2_time" 'BEGIN { printf "%.2f", a / b }')"
 rss1=${t1[0]#* }; rss4=${x4[0]#* }
 echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"
 if cmp -s one.dump two.dump; then echo "bitwise: 1 and 2 threads give identical final states"; else echo "bitwise: 1 and 2 threads DIFFER"; fi

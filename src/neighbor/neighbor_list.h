@@ -73,8 +73,7 @@ class NeighborList {
                          check};
   }
   [[nodiscard]] bool built_for(std::size_t count) const { return x_at_build_.size() == count; }
-  /// Forgets all pairs and history (after particles were added or removed between runs the
-  /// next build still transfers history by id).
+  /// The list's pairs (the mirror pairs after them not counted).
   [[nodiscard]] std::size_t pair_count() const { return own_pairs_; }
   [[nodiscard]] long long builds() const { return builds_; }
   [[nodiscard]] std::size_t touching_count() const;

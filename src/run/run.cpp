@@ -78,10 +78,6 @@ bool uses_rolling(const Simulation& sim) {
   return sim.pair && sim.pair->settings().rolling != RollingModel::None;
 }
 
-/// Evaluates pair and fix forces at the current state, from zero: the pair style sets them
-/// (without one they are zeroed), then the fixes add theirs.
-/// When the first fix to touch the forces is a gravity field, the Hertz pair loop adds its
-/// m g in its last pass over the particles (the bits the fix gives, one pass fewer per step).
 /// The first fix to touch the forces when it is a gravity field, and its acceleration (else
 /// none): the Hertz pair loop may add it in the fix's place (compute_forces).
 std::pair<const Fix*, std::optional<BodyAcceleration>> first_gravity(const Simulation& sim) {
@@ -93,6 +89,10 @@ std::pair<const Fix*, std::optional<BodyAcceleration>> first_gravity(const Simul
   return {nullptr, std::nullopt};
 }
 
+/// Evaluates pair and fix forces at the current state, from zero: the pair style sets them
+/// (without one they are zeroed), then the fixes add theirs.
+/// When the first fix to touch the forces is a gravity field, the Hertz pair loop adds its
+/// m g in its last pass over the particles (the bits the fix gives, one pass fewer per step).
 void compute_forces(Simulation& sim) {
   const Fix* fused = nullptr;
   if (!sim.pair) {
