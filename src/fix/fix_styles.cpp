@@ -123,11 +123,10 @@ class FixGravity : public Fix {
   const char* style() const override { return "gravity"; }
 
   void post_force(Simulation& sim) override {
-    ParticleStore& p = sim.particles;
-    const unsigned bit = group_bit();
-    const auto n = static_cast<std::ptrdiff_t>(p.size());
-    parallel_for(n, kParallelMinimum, [&](std::ptrdiff_t i) {
-      if ((p.mask[i] & bit) && !p.frozen[i]) p.f[i] += p.mass[i] * acceleration_;
+    const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      const auto [begin, end] = member.slab(n);
+      post_force_rows(sim, begin, end);
     });
   }
   bool acts_per_particle() const override { return true; }
