@@ -91,8 +91,8 @@ class ThreadTeam {
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint32_t> barrier_generation_{0};
   std::atomic<int> barrier_sleepers_{0};
-  alignas(64) std::atomic<int> spins_{
-      1};  ///< spins before sleeping (thread_team.cpp); written when it changes
+  /// Spins before sleeping (thread_team.cpp); written only when it changes.
+  alignas(64) std::atomic<int> spins_{1};
 };
 
 /// Members for a loop of n items: the thread count (omp_get_max_threads()) when n >= minimum,

@@ -359,12 +359,13 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
         incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k + 1]),
         [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
 
+  // 6. The frozen particles in no pair.
+  auto idle = [&](std::size_t i) {
+    return particles.frozen[i] && row_offset[i] == row_offset[i + 1] &&
+           incidence_offset[i] == incidence_offset[i + 1];
+  };
   idle_ranges.clear();
   for (std::size_t k = 0; k < n;) {
-    auto idle = [&](std::size_t i) {
-      return particles.frozen[i] && row_offset[i] == row_offset[i + 1] &&
-             incidence_offset[i] == incidence_offset[i + 1];
-    };
     if (!idle(k)) {
       ++k;
       continue;

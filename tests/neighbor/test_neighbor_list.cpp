@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -128,6 +129,25 @@ TEST(NeighborList, MirrorPairsCopyThePairsAcrossTheThreadsBorders) {
   EXPECT_FALSE(list.mirrors_current());
   EXPECT_EQ(list.first.size(), list.pair_count());
   EXPECT_EQ(list.touching_count(), list.pair_count());  // history kept, once per pair
+}
+
+// The frozen particles in no pair, whose contact sums the Hertz loop skips: not a frozen one
+// with a partner, not a moving one without.
+TEST(NeighborList, IdleRangesAreTheFrozenParticlesInNoPair) {
+  ParticleStore p = line_of_spheres();  // pair (0, 1); 2 and 3 have none
+  p.frozen[0] = 1;
+  p.frozen[3] = 1;
+  NeighborList list;
+  list.build(p, box(false), 0.1);
+  ASSERT_EQ(list.pair_count(), 1u);
+  ASSERT_EQ(list.idle_ranges.size(), 1u);
+  EXPECT_EQ(list.idle_ranges[0], (std::pair<std::uint32_t, std::uint32_t>{3, 4}));
+  // All frozen: pairs of two frozen particles are never listed, so every particle is idle.
+  std::fill(p.frozen.begin(), p.frozen.end(), std::uint8_t{1});
+  list.build(p, box(false), 0.1);
+  EXPECT_EQ(list.pair_count(), 0u);
+  ASSERT_EQ(list.idle_ranges.size(), 1u);
+  EXPECT_EQ(list.idle_ranges[0], (std::pair<std::uint32_t, std::uint32_t>{0, 4}));
 }
 
 TEST(NeighborList, RebuildNeededAfterHalfTheSkin) {
