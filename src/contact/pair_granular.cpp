@@ -492,15 +492,13 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     Vec3* const torques = P.torque.data();
     // Frozen particles without a pair (NeighborList::idle_ranges) get +0, as the sums below
     // would give them; with FromZero only (adding +0 would turn a -0 into +0).
-    auto idle = std::lower_bound(
-        list.idle_ranges.begin(), list.idle_ranges.end(), begin,
-        [](const auto& r, std::ptrdiff_t at) { return static_cast<std::ptrdiff_t>(r.second) <= at; });
+    auto idle = NeighborList::first_range_ending_after(list.idle_ranges, begin);
     for (std::ptrdiff_t k = begin; k < end; ++k) {
       if constexpr (FromZero) {
         if (idle != list.idle_ranges.end() && k >= static_cast<std::ptrdiff_t>(idle->first)) {
           const std::ptrdiff_t stop = std::min(end, static_cast<std::ptrdiff_t>(idle->second));
-          std::fill(P.f.begin() + k, P.f.begin() + stop, Vec3{});
-          std::fill(P.torque.begin() + k, P.torque.begin() + stop, Vec3{});
+          std::fill(forces + k, forces + stop, Vec3{});
+          std::fill(torques + k, torques + stop, Vec3{});
           k = stop - 1;
           ++idle;
           continue;

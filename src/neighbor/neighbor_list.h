@@ -158,6 +158,13 @@ class NeighborList {
   /// never change, so the integrator walks only these (for_moving), and fix freeze only the
   /// rest (for_frozen).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> moving_ranges;
+  using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  /// The first of `ranges` (increasing, disjoint [begin, end) pairs) that ends after `at`.
+  static Ranges::const_iterator first_range_ending_after(const Ranges& ranges, std::ptrdiff_t at) {
+    return std::lower_bound(ranges.begin(), ranges.end(), at, [](const auto& r, std::ptrdiff_t position) {
+      return static_cast<std::ptrdiff_t>(r.second) <= position;
+    });
+  }
   /// The frozen particles in no pair at the last build (their contact forces are zero until the
   /// next), as ranges [begin, end) in memory order: the base beyond the pile's reach, a quarter
   /// of the benchmark's particles, which the Hertz loop's sums then skip.
@@ -173,9 +180,7 @@ class NeighborList {
       if (begin < end) body(begin, end);
       return;
     }
-    auto range = std::lower_bound(
-        moving_ranges.begin(), moving_ranges.end(), begin,
-        [](const auto& r, std::ptrdiff_t at) { return static_cast<std::ptrdiff_t>(r.second) <= at; });
+    auto range = first_range_ending_after(moving_ranges, begin);
     for (; range != moving_ranges.end() && static_cast<std::ptrdiff_t>(range->first) < end; ++range) {
       const std::ptrdiff_t lo = std::max(begin, static_cast<std::ptrdiff_t>(range->first)),
                            hi = std::min(end, static_cast<std::ptrdiff_t>(range->second));
