@@ -36,8 +36,11 @@ class Compute {
   /// Index of entry `name`, or of the 1-based number `name`; ScriptError naming the entries otherwise.
   [[nodiscard]] std::size_t index_of(const std::string& name) const;
 
-  /// At the end of every run step.
+  /// At the end of every run step. A compute that overrides it must also override
+  /// acts_at_step_end.
   virtual void end_of_step(Simulation&) {}
+  /// Whether end_of_step reads the state at the end of step `sim.step` (Fix::acts_at_step_end).
+  [[nodiscard]] virtual bool acts_at_step_end(const Simulation&) const { return false; }
   /// At the end of every run: files written, and the lines this compute adds to the summary
   /// block of the log (none by default).
   virtual void end_of_run(Simulation&, std::vector<std::string>& /*summary*/) {}

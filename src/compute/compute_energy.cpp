@@ -115,6 +115,7 @@ class ComputeEnergy : public Compute {
   }
 
   void end_of_step(Simulation& sim) override { sample(sim); }
+  bool acts_at_step_end(const Simulation&) const override { return true; }  // every step
 
   void reset(Simulation& sim) override {
     const EnergySums& s = current(sim);

@@ -71,8 +71,9 @@ class ComputeFront : public Compute {
   }
 
   void end_of_step(Simulation& sim) override {
-    if (sim.step % every_ == 0) sample(sim);  // on multiples of N, like thermo and fix ave/time
+    if (acts_at_step_end(sim)) sample(sim);  // on multiples of N, like thermo and fix ave/time
   }
+  bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
 
   void reset(Simulation& sim) override {
     t0_ = sim.time;

@@ -41,10 +41,16 @@ class Fix {
   virtual bool initial_integrate_then(Simulation&, DriftFollowUp&) { return false; }
   /// After the pair forces: body forces, walls, constraints.
   virtual void post_force(Simulation&) {}
-  /// Second half kick.
+  /// Second half kick. Like initial_integrate, only for fixes that say they integrates().
   virtual void final_integrate(Simulation&) {}
   /// At the end of every step, after the computes' own end_of_step (output and averaging fixes).
+  /// A fix that overrides it must also override acts_at_step_end.
   virtual void end_of_step(Simulation&) {}
+  /// Whether end_of_step does anything (reads the state, writes, ends the run) at the end of
+  /// step `sim.step`; true when in doubt. When no fix, compute or output acts there, the run may
+  /// do the next step's initial_integrate together with this step's final_integrate
+  /// (final_then_initial_rows), and end_of_step then sees the state after that drift.
+  [[nodiscard]] virtual bool acts_at_step_end(const Simulation&) const { return false; }
   /// After the particles were reordered in memory (per-particle state must follow the ids).
   virtual void reorder(Simulation&) {}
   /// When the fix is removed (`unfix`).
@@ -83,6 +89,13 @@ class Fix {
   virtual void before_rows(Simulation&) {}
   virtual void post_force_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
   virtual void final_integrate_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
+  /// True for an integrator that offers final_then_initial_rows.
+  [[nodiscard]] virtual bool fuses_steps() const { return false; }
+  /// final_integrate_rows on [begin, end), then the next step's initial_integrate on the same
+  /// rows, each piece followed by `follow_up` (initial_integrate_then): the bits of the two
+  /// hooks called one after the other. Must not throw (see acts_per_particle).
+  virtual void final_then_initial_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/,
+                                       DriftFollowUp& /*follow_up*/) {}
 
  private:
   std::string id_;

@@ -97,9 +97,11 @@ class FixAveTime : public Fix {
   bool modifies_forces() const override { return false; }
   bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
+  bool acts_at_step_end(const Simulation& sim) const override {
+    return sim.step >= next_output_ - (repeat_ - 1) * every_ && (next_output_ - sim.step) % every_ == 0;
+  }
   void end_of_step(Simulation& sim) override {
-    if (sim.step < next_output_ - (repeat_ - 1) * every_) return;
-    if ((next_output_ - sim.step) % every_ != 0) return;
+    if (!acts_at_step_end(sim)) return;
     if (sim.step == last_sample_step_) return;  // the first step of a run that follows another
     last_sample_step_ = sim.step;
     for (std::size_t k = 0; k < values_.size(); ++k) sums_[k] += in_.evaluator().evaluate(values_[k]);
@@ -222,6 +224,7 @@ class FixPrint : public Fix {
   bool modifies_forces() const override { return false; }
   bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
+  bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
   void end_of_step(Simulation& sim) override {
     if (sim.step % every_ != 0 || sim.step == last_step_) return;
     last_step_ = sim.step;
@@ -277,6 +280,7 @@ class FixHalt : public Fix {
   bool modifies_forces() const override { return false; }
   bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
 
+  bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
   void end_of_step(Simulation& sim) override {
     // Checked on the steps of a run, not on its first state (as LAMMPS does).
     if (sim.step % every_ != 0 || sim.step == sim.clock.run_start_step) return;

@@ -39,6 +39,33 @@ void verlet_half(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega,
   }
 }
 
+/// Particles drifted before their follow-up runs on them (DriftFollowUp: while they are in cache).
+constexpr std::ptrdiff_t kDriftPiece = 256;
+
+/// A step's second half kick and the next step's first half kick and drift on [begin, end),
+/// for a fix whose forces do not change between them: for each particle the operations of
+/// verlet_half<false> then verlet_half<true>, in their order (the same bits), with its data
+/// loaded and stored once.
+void verlet_second_then_first(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega,
+                              const Vec3* __restrict f, const Vec3* __restrict torque,
+                              const double* __restrict inv_mass, const double* __restrict inv_inertia,
+                              const unsigned* __restrict mask, const std::uint8_t* __restrict frozen,
+                              unsigned bit, double half, double dt, std::ptrdiff_t begin,
+                              std::ptrdiff_t end) {
+  for (std::ptrdiff_t i = begin; i < end; ++i) {
+    const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
+    const Vec3 kick = (half * inv_mass[i]) * f[i];
+    const Vec3 spin_kick = (half * inv_inertia[i]) * torque[i];
+    const Vec3 v_new = (v[i] + kick) + kick;
+    const Vec3 omega_new = (omega[i] + spin_kick) + spin_kick;
+    for (int d = 0; d < 3; ++d) {
+      x[i][d] = active ? x[i][d] + dt * v_new[d] : x[i][d];
+      v[i][d] = active ? v_new[d] : v[i][d];
+      omega[i][d] = active ? omega_new[d] : omega[i][d];
+    }
+  }
+}
+
 /// `fix ID group nve/sphere`: velocity Verlet for translation and rotation of spheres,
 ///   v(t+dt/2) = v(t) + dt/2 F/m,  x(t+dt) = x(t) + dt v(t+dt/2),  w(t+dt/2) = w(t) + dt/2 T/I,
 /// then after the forces at t+dt, v(t+dt) = v(t+dt/2) + dt/2 F/m (and likewise w).
@@ -77,12 +104,29 @@ class FixNveSphere : public Fix {
                          sim.dt, lo, hi);
     });
   }
+  bool fuses_steps() const override { return true; }
+  void final_then_initial_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end,
+                               DriftFollowUp& follow_up) override {
+    ParticleStore& p = sim.particles;
+    const double half = 0.5 * sim.dt;
+    const double dt = sim.dt;
+    const unsigned bit = group_bit();
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+    sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+      for (std::ptrdiff_t piece = lo; piece < hi; piece += kDriftPiece) {
+        const std::ptrdiff_t piece_end = std::min(hi, piece + kDriftPiece);
+        verlet_second_then_first(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                                 p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit,
+                                 half, dt, piece, piece_end);
+        follow_up.apply(p.x.data(), piece, piece_end);
+      }
+    });
+  }
 
  private:
   /// The first half step, each piece of a thread's slab followed by `follow_up` (when given)
   /// while its positions are in cache.
   void drift(Simulation& sim, DriftFollowUp* follow_up) const {
-    constexpr std::ptrdiff_t kPiece = 256;
     ParticleStore& p = sim.particles;
     const double half = 0.5 * sim.dt;
     const double dt = sim.dt;
@@ -91,8 +135,8 @@ class FixNveSphere : public Fix {
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
       const auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
       sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-        for (std::ptrdiff_t piece = lo; piece < hi; piece += kPiece) {
-          const std::ptrdiff_t piece_end = std::min(hi, piece + kPiece);
+        for (std::ptrdiff_t piece = lo; piece < hi; piece += kDriftPiece) {
+          const std::ptrdiff_t piece_end = std::min(hi, piece + kDriftPiece);
           verlet_half<true>(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
                             p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit,
                             half, dt, piece, piece_end);

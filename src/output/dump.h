@@ -31,6 +31,10 @@ class Dump {
   void set_every(long long every) { every_ = every; }
   /// Writes a snapshot when `sim.step` is due and was not written yet.
   void maybe_write(const Simulation& sim);
+  /// Whether maybe_write writes at `step`.
+  [[nodiscard]] bool due(long long step) const {
+    return every_ > 0 && step % every_ == 0 && step != last_written_;
+  }
   /// Applies one dump_modify keyword (with its arguments) that the style understands.
   virtual bool modify(const std::string& keyword, Arguments& args) = 0;
   /// Flushes and closes open files (at the end of the program or on undump).

@@ -13,7 +13,7 @@
 namespace talus {
 
 void Dump::maybe_write(const Simulation& sim) {
-  if (every_ <= 0 || sim.step % every_ != 0 || sim.step == last_written_) return;
+  if (!due(sim.step)) return;
   write(sim);
   last_written_ = sim.step;
 }

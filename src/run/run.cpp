@@ -107,22 +107,42 @@ void compute_forces(Simulation& sim) {
 }
 
 /// The fixes' post_force_rows, then after the barrier their final_integrate_rows, on a thread's
-/// rows of the pair loop (the gravity the pair loop added is skipped).
+/// rows of the pair loop (the gravity the pair loop added is skipped). With `next_drift`, the
+/// integrator does its final_then_initial_rows instead, followed by `next_drift`.
 class FixRows final : public RowWork {
  public:
-  FixRows(Simulation& sim, const Fix* fused) : sim_(sim), fused_(fused) {}
+  FixRows(Simulation& sim, const Fix* fused, Fix* integrator, DriftFollowUp* next_drift)
+      : sim_(sim), fused_(fused), integrator_(integrator), next_drift_(next_drift) {}
   void after_sums(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
     for (auto& fix : sim_.fixes)
       if (fix.get() != fused_) fix->post_force_rows(sim_, begin, end);
   }
   void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
-    for (auto& fix : sim_.fixes) fix->final_integrate_rows(sim_, begin, end);
+    for (auto& fix : sim_.fixes)
+      if (next_drift_ && fix.get() == integrator_)
+        fix->final_then_initial_rows(sim_, begin, end, *next_drift_);
+      else
+        fix->final_integrate_rows(sim_, begin, end);
   }
 
  private:
   Simulation& sim_;
   const Fix* fused_;
+  Fix* integrator_;
+  DriftFollowUp* next_drift_;
 };
+
+/// The run's one integrator when it offers Fix::final_then_initial_rows and no other fix
+/// integrates, else none.
+Fix* fusing_integrator(const Simulation& sim) {
+  Fix* integrator = nullptr;
+  for (const auto& fix : sim.fixes) {
+    if (!fix->integrates()) continue;
+    if (integrator) return nullptr;
+    integrator = fix.get();
+  }
+  return integrator && integrator->fuses_steps() ? integrator : nullptr;
+}
 
 /// The step's forces (compute_forces), then every fix's final_integrate. When the pair style has
 /// the Hertz loop and every fix acts per particle (Fix::acts_per_particle), the fixes'
@@ -130,20 +150,38 @@ class FixRows final : public RowWork {
 /// (PairGranular::compute_from_zero_then), the same bits: one parallel region instead of three
 /// or four a step, and the forces and velocities of a thread's particles stay in its core's
 /// cache between the pair loop and the integration.
-void forces_and_final_integrate(Simulation& sim) {
+/// With `next_drift`, the integrator may also do the next step's first half (its
+/// final_then_initial_rows, each piece followed by `next_drift`) on each thread's rows in that
+/// region; returns whether it did (the next step then starts after its drift).
+bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift) {
   const bool per_particle = sim.pair && sim.pair->has_row_loop() &&
                             std::all_of(sim.fixes.begin(), sim.fixes.end(),
                                         [](const auto& fix) { return fix->acts_per_particle(); });
   if (per_particle) {
     const auto [gravity, body] = first_gravity(sim);
     const Fix* fused = body ? gravity : nullptr;
+    Fix* integrator = next_drift ? fusing_integrator(sim) : nullptr;
     for (auto& fix : sim.fixes)
       if (fix.get() != fused) fix->before_rows(sim);
-    const FixRows rows(sim, fused);
-    if (sim.pair->compute_from_zero_then(sim, body ? &*body : nullptr, rows)) return;
+    const FixRows rows(sim, fused, integrator, integrator ? next_drift : nullptr);
+    if (sim.pair->compute_from_zero_then(sim, body ? &*body : nullptr, rows)) return integrator != nullptr;
   }
   compute_forces(sim);
   for (auto& fix : sim.fixes) fix->final_integrate(sim);
+  return false;
+}
+
+/// Whether anything reads the state at the end of step `sim.step`: thermo output, a restart
+/// file, a dump, a compute or a fix (their acts_at_step_end).
+bool state_read_at_step_end(const Simulation& sim) {
+  const long long step = sim.step;
+  if (sim.thermo.every > 0 && step % sim.thermo.every == 0) return true;
+  if (sim.restart.every > 0 && step % sim.restart.every == 0) return true;
+  return std::any_of(sim.dumps.begin(), sim.dumps.end(), [&](const auto& dump) { return dump->due(step); }) ||
+         std::any_of(sim.computes.begin(), sim.computes.end(),
+                     [&](const auto& compute) { return compute->acts_at_step_end(sim); }) ||
+         std::any_of(sim.fixes.begin(), sim.fixes.end(),
+                     [&](const auto& fix) { return fix->acts_at_step_end(sim); });
 }
 
 /// The first half of a step's integration: every fix's initial_integrate, then the follow-up
@@ -332,10 +370,16 @@ void run_steps(Interpreter& in, long long steps) {
   const double run_start = clock.run_start;
   const long long first_step = sim.step;
   const long long builds_before = sim.neighbors.builds();
+  // Whether the step's first half was done with the previous step's second half (then
+  // `drift_moved` says whether a particle moved too far).
+  bool drifted = false, drift_moved = false;
+  auto rebuild_due = [&](long long step) {
+    return step - last_build >= neighbor.delay && step % neighbor.every == 0;
+  };
   for (long long k = 1; k <= steps && !sim.halt_requested; ++k) {
-    const long long next = sim.step + 1;
-    const bool due = next - last_build >= neighbor.delay && next % neighbor.every == 0;
-    const bool moved = integrate_first_half(sim, due && neighbor.check);
+    const bool due = rebuild_due(sim.step + 1);
+    const bool moved = drifted ? drift_moved : integrate_first_half(sim, due && neighbor.check);
+    drifted = false;
     ++sim.step;
     sim.time += sim.dt;
     if (due && (!neighbor.check || moved)) {
@@ -349,7 +393,19 @@ void run_steps(Interpreter& in, long long steps) {
       sim.neighbors.build(sim.particles, sim.domain, neighbor.skin, uses_rolling(sim));
       last_build = sim.step;
     }
-    forces_and_final_integrate(sim);
+    // When nothing reads the state between this step and the next, the next step's drift is done
+    // with this step's second half kick (one parallel region a step instead of two). Not while
+    // a signal waits: its handler needs the end of a step.
+    if (k < steps && !state_read_at_step_end(sim) && pending_signal() == 0) {
+      const bool check = rebuild_due(sim.step + 1) && neighbor.check;
+      // A changed particle count means a rebuild anyway (integrate_first_half).
+      const bool count_changed = check && !sim.neighbors.built_for(sim.particles.size());
+      DriftFollowUp follow_up = sim.neighbors.drift_follow_up(sim.domain, check && !count_changed);
+      drifted = forces_and_final_integrate(sim, &follow_up);
+      drift_moved = count_changed || follow_up.moved.load(std::memory_order_relaxed);
+    } else {
+      forces_and_final_integrate(sim, nullptr);
+    }
     ++sim.state_version;
     for (auto& compute : sim.computes) compute->end_of_step(sim);
     for (auto& fix : sim.fixes) fix->end_of_step(sim);
@@ -359,7 +415,7 @@ void run_steps(Interpreter& in, long long steps) {
     if (sim.restart.every > 0 && sim.step % sim.restart.every == 0)
       write_periodic_restart(sim, true);  // end of a step: forces current
     progress.update(k);
-    if (const int signal = pending_signal()) {
+    if (const int signal = drifted ? 0 : pending_signal()) {
       progress.finish();
       sim.forces_current = true;
       throw ScriptError(interrupt_message(sim, signal));
