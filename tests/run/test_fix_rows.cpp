@@ -51,18 +51,9 @@ RunResult run_pile(int threads, bool per_particle) {
   testing::ScriptRunner runner;
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
-  runner.run(
-      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\n"
-      "create_box 2 box\nmaterial * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"
-      "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
-      "region base block 0 0.06 0 0.001 0 0.006\n"
-      "create_particles 2 lattice base diameter constant 0.001 density 2650\n"
-      "region column block 0 0.02 0.001 0.02 0 0.006\n"
-      "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
-      "group base type 2\nregion top block INF INF 0.012 INF INF INF\ngroup top region top\n"
-      "fix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
-      "fix back all wall/gran xplane 0 type 1\nfix front all wall/gran xplane 0.021 type 1\n"
-      "fix drag top viscous 1e-5\nfix move all nve/sphere\nrun 200\n");
+  runner.run(testing::two_thread_pile_script() +
+             "region top block INF INF 0.012 INF INF INF\ngroup top region top\n"
+             "fix drag top viscous 1e-5\nfix move all nve/sphere\nrun 200\n");
   Simulation& sim = runner.interpreter().simulation();
   auto counting = std::make_unique<CountingFix>(per_particle);
   CountingFix* counter = counting.get();

@@ -95,23 +95,6 @@ class CountingIntegrator : public Fix {
   }
 };
 
-/// A pile of 2,400 grains (enough for two threads) on a frozen base, 100 steps after it was
-/// built, moved by `integrator` (a fix command).
-testing::ScriptRunner& settle_pile(testing::ScriptRunner& runner, const std::string& integrator) {
-  runner.run(
-      "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.06 0 0.03 0 0.006\n"
-      "create_box 2 box\nmaterial * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"
-      "pair_style hertz/history\nneighbor 0.0002 bin\ntimestep 1e-6\nthermo 0\n"
-      "region base block 0 0.06 0 0.001 0 0.006\n"
-      "create_particles 2 lattice base diameter constant 0.001 density 2650\n"
-      "region column block 0 0.02 0.001 0.02 0 0.006\n"
-      "create_particles 1 lattice column diameter constant 0.001 density 2650\n"
-      "group base type 2\nfix glue base freeze\nfix g all gravity 9.81 vector 0 -1 0\n"
-      "fix back all wall/gran xplane 0 type 1\nfix front all wall/gran xplane 0.021 type 1\n" +
-      integrator + "run 100\n");
-  return runner;
-}
-
 bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
@@ -144,7 +127,7 @@ PileRun run_nve(int threads, bool unfused) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   testing::ScriptRunner runner;
-  settle_pile(runner, "fix move all nve/sphere\n");
+  runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
   Simulation& sim = runner.interpreter().simulation();
   auto recorder = std::make_unique<RecordingFix>(7);
   RecordingFix* recording = recorder.get();
@@ -194,7 +177,7 @@ CountedRun run_counted(int threads, bool unfused) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   testing::ScriptRunner runner;
-  settle_pile(runner, "fix move all nve/sphere\n");
+  runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
   Simulation& sim = runner.interpreter().simulation();
   runner.run("unfix move\n");
   auto integrator = std::make_unique<CountingIntegrator>();
