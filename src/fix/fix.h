@@ -76,7 +76,8 @@ class Fix {
   [[nodiscard]] virtual bool modifies_forces() const { return true; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
-  /// True for a fix whose post_force and final_integrate act on each particle alone: what they
+  /// True for a fix whose post_force and final_integrate, in the step about to be computed
+  /// (sim.step, already advanced), act on each particle alone: what they
   /// read of a particle is its own state (and the fix's own data for it), what they write its
   /// own force, torque, velocity and spin. The run may then call, on each thread, before_rows
   /// once (on the calling thread, before the pair loop), post_force_rows and, after a barrier,
@@ -85,7 +86,7 @@ class Fix {
   /// The rows of all threads cover every particle once; the results must be those of
   /// post_force and final_integrate, to the bit. The row hooks must not throw (the other
   /// threads would wait at the barrier for ever).
-  [[nodiscard]] virtual bool acts_per_particle() const { return false; }
+  [[nodiscard]] virtual bool acts_per_particle(const Simulation&) const { return false; }
   virtual void before_rows(Simulation&) {}
   virtual void post_force_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
   virtual void final_integrate_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}

@@ -95,7 +95,8 @@ class FixAveTime : public Fix {
   }
   const char* style() const override { return "ave/time"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
+  // No post_force, no final_integrate.
+  bool acts_per_particle(const Simulation&) const override { return true; }
 
   bool acts_at_step_end(const Simulation& sim) const override {
     return sim.step >= next_output_ - (repeat_ - 1) * every_ && (next_output_ - sim.step) % every_ == 0;
@@ -222,7 +223,8 @@ class FixPrint : public Fix {
   }
   const char* style() const override { return "print"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
+  // No post_force, no final_integrate.
+  bool acts_per_particle(const Simulation&) const override { return true; }
 
   bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
   void end_of_step(Simulation& sim) override {
@@ -278,7 +280,8 @@ class FixHalt : public Fix {
   }
   const char* style() const override { return "halt"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
+  // No post_force, no final_integrate.
+  bool acts_per_particle(const Simulation&) const override { return true; }
 
   bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
   void end_of_step(Simulation& sim) override {

@@ -92,7 +92,7 @@ class FixNveSphere : public Fix {
       final_integrate_rows(sim, begin, end);
     });
   }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   void final_integrate_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const double half = 0.5 * sim.dt;
@@ -173,7 +173,7 @@ class FixGravity : public Fix {
       post_force_rows(sim, begin, end);
     });
   }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const unsigned bit = group_bit();
@@ -217,7 +217,7 @@ class FixFreeze : public Fix {
     parallel_for(blocks, kParallelMinimum / kBlock,
                  [&](std::ptrdiff_t b) { post_force_rows(sim, b * kBlock, std::min(n, (b + 1) * kBlock)); });
   }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   void before_rows(Simulation& sim) override {
     const std::size_t n = sim.particles.size();
     block_force_.resize((n + kBlock - 1) / kBlock);  // every block is written by post_force_rows
@@ -278,7 +278,7 @@ class FixViscous : public Fix {
   void post_force(Simulation& sim) override {
     post_force_rows(sim, 0, static_cast<std::ptrdiff_t>(sim.particles.size()));
   }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
     const unsigned bit = group_bit();
@@ -359,7 +359,8 @@ class FixPropertyGlobal : public Fix {
   }
   const char* style() const override { return "property/global"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return true; }  // no post_force, no final_integrate
+  // No post_force, no final_integrate.
+  bool acts_per_particle(const Simulation&) const override { return true; }
 
  private:
   std::string name_;

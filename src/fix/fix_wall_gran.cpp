@@ -114,7 +114,7 @@ class FixWallGran : public Fix {
     before_rows(sim);
     dispatch(sim, 0, static_cast<std::ptrdiff_t>(candidates_.size()), true);
   }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   void before_rows(Simulation& sim) override {
     restored_normal_force_.reset();
     update_candidates(sim);

@@ -119,18 +119,24 @@ class FixFluidCouple : public Fix {
   }
 
   void post_force(Simulation& sim) override {
-    if (sim.dt > 0.0 && sim.step % every_ == 0 && sim.step > last_fluid_step_) {
+    if (couples_at(sim)) {
       const auto start = std::chrono::steady_clock::now();
       couple(sim, true);
       coupling_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
+    post_force_rows(sim, 0, static_cast<std::ptrdiff_t>(sim.particles.size()));
+  }
+  /// Between fluid steps the fix only adds each particle's kept force.
+  bool acts_per_particle(const Simulation& sim) const override { return !couples_at(sim); }
+  void post_force_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     ParticleStore& p = sim.particles;
-    const std::size_t n = std::min(p.size(), force_.size());
+    const auto n = std::min(static_cast<std::ptrdiff_t>(force_.size()), end);
+    if (begin >= n) return;
     if (group_bit() == 1u) {  // group all (bit 0): every particle, no test
-      add_forces(p.f.data(), force_.data(), n);
+      add_forces(p.f.data() + begin, force_.data() + begin, static_cast<std::size_t>(n - begin));
       return;
     }
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::ptrdiff_t i = begin; i < n; ++i)
       if (p.mask[i] & group_bit()) p.f[i] += force_[i];
   }
 
@@ -227,6 +233,10 @@ class FixFluidCouple : public Fix {
   }
 
  private:
+  /// Whether this step's post_force runs a fluid step (every N steps, once per step).
+  [[nodiscard]] bool couples_at(const Simulation& sim) const {
+    return sim.dt > 0.0 && sim.step % every_ == 0 && sim.step > last_fluid_step_;
+  }
   /// The drag's reaction on the fluid after the last fluid step (f_ID[7..9]), summed over the
   /// fluid the first time it is asked for: the exchange and the velocity it is made of change
   /// only at the next fluid step.

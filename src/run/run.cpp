@@ -156,7 +156,7 @@ Fix* fusing_integrator(const Simulation& sim) {
 bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift) {
   const bool per_particle = sim.pair && sim.pair->has_row_loop() &&
                             std::all_of(sim.fixes.begin(), sim.fixes.end(),
-                                        [](const auto& fix) { return fix->acts_per_particle(); });
+                                        [&](const auto& fix) { return fix->acts_per_particle(sim); });
   if (per_particle) {
     const auto [gravity, body] = first_gravity(sim);
     const Fix* fused = body ? gravity : nullptr;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/simulation.h"
+#include "fix/fix.h"
 #include "support/files.h"
 #include "support/script_runner.h"
 
@@ -150,6 +151,30 @@ TEST(FixFluidCouple, RestartAndThreadCountGiveTheSameBits) {
   EXPECT_TRUE(final_state(whole) == final_state(single));
   // The cloud fell: the run did something.
   EXPECT_LT(value_of(whole, "xcm(all,z)"), 0.015);
+}
+
+/// Does nothing, and says it does not act per particle: the run then calls every fix's post_force
+/// and final_integrate in their own loops.
+class OwnLoopsFix : public Fix {
+ public:
+  OwnLoopsFix() : Fix("own_loops", "all", 1u) {}
+  const char* style() const override { return "own loops"; }
+  bool modifies_forces() const override { return false; }
+};
+
+// Between fluid steps the fix adds the kept forces on the pair loop's rows, and the run fuses
+// steps (run.cpp); with a fix that prevents both, the same bits.
+TEST(FixFluidCouple, RowsBetweenFluidStepsGiveTheBitsOfItsOwnLoop) {
+  ScriptRunner rows;
+  rows.run(kTank + kCloud);
+  const double z0 = value_of(rows, "xcm(all,z)");
+  rows.run("run 1000\n");
+  ScriptRunner own;
+  own.run(kTank + kCloud);
+  own.interpreter().simulation().fixes.push_back(std::make_unique<OwnLoopsFix>());
+  own.run("run 1000\n");
+  EXPECT_TRUE(final_state(rows) == final_state(own));
+  EXPECT_LT(value_of(rows, "xcm(all,z)"), z0 - 1e-4);  // the cloud fell
 }
 
 // Grains deleted between runs change the void fraction at once: the next run takes the new void

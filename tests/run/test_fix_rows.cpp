@@ -25,7 +25,7 @@ class CountingFix : public Fix {
   explicit CountingFix(bool per_particle) : Fix("counting", "all", 1u), per_particle_(per_particle) {}
   const char* style() const override { return "counting"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return per_particle_; }
+  bool acts_per_particle(const Simulation&) const override { return per_particle_; }
   void post_force_rows(Simulation&, std::ptrdiff_t begin, std::ptrdiff_t end) override {
     rows_.fetch_add(static_cast<std::size_t>(end - begin));
     calls_.fetch_add(1);

@@ -32,7 +32,7 @@ class RecordingFix : public Fix {
       : Fix("recording", "all", 1u), every_(every), per_particle_(per_particle) {}
   const char* style() const override { return "recording"; }
   bool modifies_forces() const override { return false; }
-  bool acts_per_particle() const override { return per_particle_; }
+  bool acts_per_particle(const Simulation&) const override { return per_particle_; }
   bool acts_at_step_end(const Simulation& sim) const override { return sim.step % every_ == 0; }
   void end_of_step(Simulation& sim) override {
     if (!acts_at_step_end(sim)) return;
@@ -59,7 +59,7 @@ class CountingIntegrator : public Fix {
   const char* style() const override { return "counting integrator"; }
   bool modifies_forces() const override { return false; }
   bool integrates() const override { return true; }
-  bool acts_per_particle() const override { return true; }
+  bool acts_per_particle(const Simulation&) const override { return true; }
   bool fuses_steps() const override { return true; }
   void initial_integrate(Simulation& sim) override {
     initial_calls.fetch_add(1);
