@@ -39,7 +39,8 @@ class Compute {
   /// At the end of every run step. A compute that overrides it must also override
   /// acts_at_step_end.
   virtual void end_of_step(Simulation&) {}
-  /// Whether end_of_step reads the state at the end of step `sim.step` (Fix::acts_at_step_end).
+  /// Whether end_of_step reads the state at the end of step `sim.step` (as
+  /// Fix::acts_at_step_end: the default, false, is for computes without end_of_step).
   [[nodiscard]] virtual bool acts_at_step_end(const Simulation&) const { return false; }
   /// At the end of every run: files written, and the lines this compute adds to the summary
   /// block of the log (none by default).

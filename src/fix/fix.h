@@ -41,13 +41,14 @@ class Fix {
   virtual bool initial_integrate_then(Simulation&, DriftFollowUp&) { return false; }
   /// After the pair forces: body forces, walls, constraints.
   virtual void post_force(Simulation&) {}
-  /// Second half kick. Like initial_integrate, only for fixes that say they integrates().
+  /// Second half kick. Like initial_integrate, only for fixes that say integrates().
   virtual void final_integrate(Simulation&) {}
   /// At the end of every step, after the computes' own end_of_step (output and averaging fixes).
   /// A fix that overrides it must also override acts_at_step_end.
   virtual void end_of_step(Simulation&) {}
   /// Whether end_of_step does anything (reads the state, writes, ends the run) at the end of
-  /// step `sim.step`; true when in doubt. When no fix, compute or output acts there, the run may
+  /// step `sim.step`: an override answers true when in doubt; the default, false, is for fixes
+  /// without end_of_step. When no fix, compute or output acts there, the run may
   /// do the next step's initial_integrate together with this step's final_integrate
   /// (final_then_initial_rows), and end_of_step then sees the state after that drift.
   [[nodiscard]] virtual bool acts_at_step_end(const Simulation&) const { return false; }
