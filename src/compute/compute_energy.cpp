@@ -7,6 +7,7 @@
 ///   eps_x = <E_kx^p> / E_0, eps_y = <E_ky^p> / E_0 with <E> = (1/t) int_0^t E dt (Eq. 10),
 /// and the peaks of E_kx^p and E_ky^p with their times. "x" is the spreading direction and "y"
 /// the vertical of the collapse frame; t counts from the definition (or compute_modify reset).
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -216,15 +217,32 @@ class ComputeEnergy : public Compute {
     return cache_;
   }
 
+  /// E_kx^p and E_ky^p at the current state: current()'s kinetic sums along the first two axes
+  /// (the same operations in the same order: the same bits) without the rest of its sums, which
+  /// the sample at every step does not need.
+  std::array<double, 2> spreading_and_vertical_kinetic(const Simulation& sim) const {
+    if (cached_version_ == sim.state_version) return {cache_.kinetic[0], cache_.kinetic[1]};
+    const ParticleStore& p = sim.particles;
+    const int x = frame_.direction, y = frame_.vertical;
+    const unsigned bit = group_bit();
+    double kinetic_x = 0.0, kinetic_y = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!(p.mask[i] & bit)) continue;
+      kinetic_x += 0.5 * p.mass[i] * p.v[i][x] * p.v[i][x];
+      kinetic_y += 0.5 * p.mass[i] * p.v[i][y] * p.v[i][y];
+    }
+    return {kinetic_x, kinetic_y};
+  }
+
   /// Trapezoidal time integrals of E_kx^p and E_ky^p and their peaks.
   void sample(const Simulation& sim) {
-    const EnergySums& s = current(sim);
+    const std::array<double, 2> kinetic = spreading_and_vertical_kinetic(sim);
     const double t = sim.time - t0_;
     for (int a = 0; a < 2; ++a) {
-      integral_[a] += 0.5 * (last_[a] + s.kinetic[a]) * (t - last_time_);
-      last_[a] = s.kinetic[a];
-      if (s.kinetic[a] > peak_[a]) {
-        peak_[a] = s.kinetic[a];
+      integral_[a] += 0.5 * (last_[a] + kinetic[a]) * (t - last_time_);
+      last_[a] = kinetic[a];
+      if (kinetic[a] > peak_[a]) {
+        peak_[a] = kinetic[a];
         peak_time_[a] = t;
       }
     }
