@@ -169,55 +169,103 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
     return std::clamp(c, 0LL, cells[d] - 1);
   };
   const auto cell_count = static_cast<std::size_t>(cells[0] * cells[1] * cells[2]);
-  std::vector<std::uint32_t> head(cell_count, UINT32_MAX), next(members.size(), UINT32_MAX);
-  for (std::size_t m = 0; m < members.size(); ++m) {
+  // The members sorted by cell (a counting sort), with their positions and radii in that order,
+  // so that a cell's particles lie together in memory.
+  const std::size_t count = members.size();
+  std::vector<std::uint32_t> cell_of(count), cell_start(cell_count + 1, 0);
+  for (std::size_t m = 0; m < count; ++m) {
     const Vec3& x = p.x[members[m]];
-    const std::size_t c = static_cast<std::size_t>(
+    cell_of[m] = static_cast<std::uint32_t>(
         (cell_coordinate(x, 2) * cells[1] + cell_coordinate(x, 1)) * cells[0] + cell_coordinate(x, 0));
-    next[m] = head[c];
-    head[c] = static_cast<std::uint32_t>(m);
+    ++cell_start[cell_of[m] + 1];
   }
-  DisjointSets sets(members.size());
-  for (std::size_t m = 0; m < members.size(); ++m) {
-    const std::uint32_t i = members[m];
-    const Vec3& x = p.x[i];
-    const long long c[3] = {cell_coordinate(x, 0), cell_coordinate(x, 1), cell_coordinate(x, 2)};
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          long long n[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
-          bool inside = true;
-          for (int d = 0; d < 3; ++d) {
-            if (n[d] >= 0 && n[d] < cells[d]) continue;
-            if (domain.periodic[d])
-              n[d] = (n[d] + cells[d]) % cells[d];
-            else
-              inside = false;
-          }
-          if (!inside) continue;
-          // A cell met twice (fewer than three cells along a periodic axis) only repeats unions.
-          const auto neighbour = static_cast<std::size_t>((n[2] * cells[1] + n[1]) * cells[0] + n[0]);
-          for (std::uint32_t q = head[neighbour]; q != UINT32_MAX; q = next[q]) {
-            if (q <= m) continue;
-            const std::uint32_t j = members[q];
-            const double reach = p.radius[i] + p.radius[j] + gap;
-            if (norm2(domain.minimum_image(x - p.x[j])) < reach * reach)
-              sets.unite(static_cast<std::uint32_t>(m), q);
-          }
+  for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<std::uint32_t> sorted(count);
+  std::vector<Vec3> position(count);
+  std::vector<double> radius(count);
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t m = 0; m < count; ++m) {
+      const std::uint32_t s = fill[cell_of[m]]++;
+      sorted[s] = members[m];
+      position[s] = p.x[members[m]];
+      radius[s] = p.radius[members[m]];
+    }
+  }
+  // Linked when the surface gap is below `gap`: |x_a - x_b| < r_a + r_b + gap (minimum image).
+  DisjointSets sets(count);
+  const MinimumImage image = domain.image();
+  auto link_cells = [&](std::uint32_t a_begin, std::uint32_t a_end, std::size_t neighbour, bool same) {
+    const std::uint32_t b_end = cell_start[neighbour + 1];
+    for (std::uint32_t a = a_begin; a < a_end; ++a) {
+      const Vec3 xa = position[a];
+      const double ra = radius[a];
+      std::uint32_t root = sets.find(a);
+      for (std::uint32_t b = same ? a + 1 : cell_start[neighbour]; b < b_end; ++b) {
+        if (sets.find(b) == root) continue;  // joined already: the distance cannot change that
+        const double reach = ra + radius[b] + gap;
+        if (norm2(image(xa - position[b])) < reach * reach) {
+          sets.unite(a, b);
+          root = sets.find(a);
         }
-  }
+      }
+    }
+  };
+  // Each pair of cells once: a cell with itself and with the 13 neighbours after it in
+  // (z, y, x) order. Along a periodic axis of fewer than three cells the neighbours repeat, so
+  // there every neighbouring cell is visited from both sides, each particle pair from its
+  // first member (in sorted order) only.
+  bool repeats = false;
+  for (int d = 0; d < 3; ++d) repeats = repeats || (domain.periodic[d] && cells[d] < 3);
+  for (long long cz = 0; cz < cells[2]; ++cz)
+    for (long long cy = 0; cy < cells[1]; ++cy)
+      for (long long cx = 0; cx < cells[0]; ++cx) {
+        const auto c = static_cast<std::size_t>((cz * cells[1] + cy) * cells[0] + cx);
+        const std::uint32_t c_begin = cell_start[c], c_end = cell_start[c + 1];
+        if (c_begin == c_end) continue;
+        if (!repeats) link_cells(c_begin, c_end, c, true);
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const bool forward = dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)));
+              if (!repeats && !forward) continue;
+              long long n[3] = {cx + dx, cy + dy, cz + dz};
+              bool inside = true;
+              for (int d = 0; d < 3; ++d) {
+                if (n[d] >= 0 && n[d] < cells[d]) continue;
+                if (domain.periodic[d])
+                  n[d] = (n[d] + cells[d]) % cells[d];
+                else
+                  inside = false;
+              }
+              if (!inside) continue;
+              const auto neighbour = static_cast<std::size_t>((n[2] * cells[1] + n[1]) * cells[0] + n[0]);
+              if (!repeats) {
+                link_cells(c_begin, c_end, neighbour, false);
+                continue;
+              }
+              // Repeated cells only repeat unions; each pair from its first member.
+              for (std::uint32_t a = c_begin; a < c_end; ++a) {
+                for (std::uint32_t b = std::max(a + 1, cell_start[neighbour]); b < cell_start[neighbour + 1];
+                     ++b) {
+                  const double reach = radius[a] + radius[b] + gap;
+                  if (norm2(image(position[a] - position[b])) < reach * reach) sets.unite(a, b);
+                }
+              }
+            }
+      }
   std::uint32_t best_root = 0;
   long long best_size = -1;
   ParticleStore::Id best_id = 0;
-  std::vector<ParticleStore::Id> lowest_id(members.size(), 0);
-  std::vector<std::uint8_t> seen(members.size(), 0);
-  for (std::size_t m = 0; m < members.size(); ++m) {
+  std::vector<ParticleStore::Id> lowest_id(count, 0);
+  std::vector<std::uint8_t> seen(count, 0);
+  for (std::size_t m = 0; m < count; ++m) {
     const std::uint32_t root = sets.find(static_cast<std::uint32_t>(m));
-    const ParticleStore::Id id = p.id[members[m]];
+    const ParticleStore::Id id = p.id[sorted[m]];
     if (!seen[root] || id < lowest_id[root]) lowest_id[root] = id;
     seen[root] = 1;
   }
-  for (std::size_t m = 0; m < members.size(); ++m) {
+  for (std::size_t m = 0; m < count; ++m) {
     const std::uint32_t root = sets.find(static_cast<std::uint32_t>(m));
     if (root != m) continue;
     const long long size = sets.size(root);
@@ -227,8 +275,8 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
       best_id = lowest_id[root];
     }
   }
-  for (std::size_t m = 0; m < members.size(); ++m)
-    if (sets.find(static_cast<std::uint32_t>(m)) == best_root) result[members[m]] = 1;
+  for (std::size_t m = 0; m < count; ++m)
+    if (sets.find(static_cast<std::uint32_t>(m)) == best_root) result[sorted[m]] = 1;
   return result;
 }
 

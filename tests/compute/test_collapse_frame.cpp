@@ -2,10 +2,12 @@
 // synthetic front history, and the main cluster.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "compute/collapse_frame.h"
+#include "core/simulation.h"
 #include "support/script_runner.h"
 
 namespace talus {
@@ -76,6 +78,84 @@ TEST(CollapseFrame, MainClusterIsTheLargestConnectedGroup) {
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
     const auto id = sim.particles.id[i];
     EXPECT_EQ(tight[i], (id >= 6 && id <= 8) ? 1 : 0) << "particle " << id;
+  }
+}
+
+/// The main cluster by brute force: every pair of the group, linked when |x_i - x_j| (minimum
+/// image) < r_i + r_j + gap; the largest set, ties to the one with the lowest id.
+std::vector<std::uint8_t> brute_force_cluster(const Simulation& sim, double gap) {
+  const ParticleStore& p = sim.particles;
+  const std::size_t n = p.size();
+  std::vector<std::size_t> label(n);
+  for (std::size_t i = 0; i < n; ++i) label[i] = i;
+  // Relabel until no link joins two labels (a simple fixed point, fine for a few hundred).
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double reach = p.radius[i] + p.radius[j] + gap;
+        if (norm2(sim.domain.minimum_image(p.x[i] - p.x[j])) >= reach * reach) continue;
+        const std::size_t low = std::min(label[i], label[j]);
+        if (label[i] != low || label[j] != low) changed = true;
+        label[i] = label[j] = low;
+      }
+  }
+  std::vector<std::size_t> size(n, 0);
+  std::vector<long long> lowest(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    ++size[label[i]];
+    if (lowest[label[i]] < 0 || p.id[i] < lowest[label[i]]) lowest[label[i]] = p.id[i];
+  }
+  std::size_t best = 0;
+  for (std::size_t l = 0; l < n; ++l)
+    if (size[l] > size[best] || (size[l] == size[best] && size[l] > 0 && lowest[l] < lowest[best])) best = l;
+  std::vector<std::uint8_t> members(n, 0);
+  for (std::size_t i = 0; i < n; ++i) members[i] = label[i] == best ? 1 : 0;
+  return members;
+}
+
+// Random clouds, sparse enough to fall into several clusters, in boxes periodic in z: one deep
+// enough for a cell grid of several layers, one so thin that the grid has one layer (every
+// neighbouring cell repeats). The main cluster is the brute-force one, across the periodic
+// boundary too.
+TEST(CollapseFrame, MainClusterMatchesBruteForceInPeriodicBoxes) {
+  for (const double depth : {0.012, 0.0025}) {
+    testing::ScriptRunner runner;
+    const std::string z = std::to_string(depth);
+    runner.run("units si\natom_style sphere\nboundary f f p\nregion box block 0 0.03 0 0.03 0 " + z +
+               "\ncreate_box 1 box\ncreate_particles 1 random 300 7 box diameter uniform 0.0008 0.0012 "
+               "density 2650\n");
+    const Simulation& sim = runner.interpreter().simulation();
+    for (const double gap : {2e-4, 6e-4}) {
+      const std::vector<std::uint8_t> fast = main_cluster(sim, 1u, gap);
+      const std::vector<std::uint8_t> slow = brute_force_cluster(sim, gap);
+      const auto count = std::count(slow.begin(), slow.end(), std::uint8_t{1});
+      EXPECT_GT(count, 1) << "depth " << depth << ", gap " << gap;
+      EXPECT_LT(count, 300) << "depth " << depth << ", gap " << gap;
+      EXPECT_EQ(fast, slow) << "depth " << depth << ", gap " << gap;
+    }
+  }
+  // In boxes 2.5 mm deep (two cell layers: the neighbours repeat) and 12 mm deep (twelve): a
+  // zigzag of six grains whose links all cross the periodic boundary in z (0.89 mm through it)
+  // beats a straight chain of four.
+  for (const double depth : {0.0025, 0.012}) {
+    testing::ScriptRunner runner;
+    std::string script = "units si\natom_style sphere\nboundary f f p\nregion box block 0 0.03 0 0.03 0 " +
+                         std::to_string(depth) + "\ncreate_box 1 box\n";
+    for (int k = 0; k < 6; ++k)
+      script += "create_particles 1 single " + std::to_string(0.005 + 0.0008 * k) + " 0.01 " +
+                std::to_string(k % 2 == 0 ? 0.0002 : depth - 0.0002) +
+                " diameter constant 0.0006 density 2650\n";
+    for (int k = 0; k < 4; ++k)
+      script += "create_particles 1 single " + std::to_string(0.02 + 0.0009 * k) + " 0.01 " +
+                std::to_string(0.5 * depth) + " diameter constant 0.0006 density 2650\n";
+    runner.run(script);
+    const Simulation& sim = runner.interpreter().simulation();
+    const std::vector<std::uint8_t> zigzag = main_cluster(sim, 1u, 4e-4);
+    EXPECT_EQ(zigzag, brute_force_cluster(sim, 4e-4)) << "depth " << depth;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      EXPECT_EQ(zigzag[i], sim.particles.id[i] <= 6 ? 1 : 0)
+          << "particle " << sim.particles.id[i] << ", depth " << depth;
   }
 }
 
