@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/simulation.h"
 #include "core/strings.h"
 
@@ -169,6 +170,10 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
     return std::clamp(c, 0LL, cells[d] - 1);
   };
   const auto cell_count = static_cast<std::size_t>(cells[0] * cells[1] * cells[2]);
+  // Cells numbered x-major, so that a slab of x layers is one range of cells, and of particles.
+  auto cell_index = [&](long long cx, long long cy, long long cz) {
+    return static_cast<std::size_t>((cx * cells[1] + cy) * cells[2] + cz);
+  };
   // The members sorted by cell (a counting sort), with their positions and radii in that order,
   // so that a cell's particles lie together in memory.
   const std::size_t count = members.size();
@@ -176,7 +181,7 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
   for (std::size_t m = 0; m < count; ++m) {
     const Vec3& x = p.x[members[m]];
     cell_of[m] = static_cast<std::uint32_t>(
-        (cell_coordinate(x, 2) * cells[1] + cell_coordinate(x, 1)) * cells[0] + cell_coordinate(x, 0));
+        cell_index(cell_coordinate(x, 0), cell_coordinate(x, 1), cell_coordinate(x, 2)));
     ++cell_start[cell_of[m] + 1];
   }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
@@ -212,48 +217,75 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
     }
   };
   // Each pair of cells once: a cell with itself and with the 13 neighbours after it in
-  // (z, y, x) order. Along a periodic axis of fewer than three cells the neighbours repeat, so
+  // (x, y, z) order. Along a periodic axis of fewer than three cells the neighbours repeat, so
   // there every neighbouring cell is visited from both sides, each particle pair from its
   // first member (in sorted order) only.
   bool repeats = false;
   for (int d = 0; d < 3; ++d) repeats = repeats || (domain.periodic[d] && cells[d] < 3);
-  for (long long cz = 0; cz < cells[2]; ++cz)
-    for (long long cy = 0; cy < cells[1]; ++cy)
-      for (long long cx = 0; cx < cells[0]; ++cx) {
-        const auto c = static_cast<std::size_t>((cz * cells[1] + cy) * cells[0] + cx);
-        const std::uint32_t c_begin = cell_start[c], c_end = cell_start[c + 1];
-        if (c_begin == c_end) continue;
-        if (!repeats) link_cells(c_begin, c_end, c, true);
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const bool forward = dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)));
-              if (!repeats && !forward) continue;
-              long long n[3] = {cx + dx, cy + dy, cz + dz};
-              bool inside = true;
-              for (int d = 0; d < 3; ++d) {
-                if (n[d] >= 0 && n[d] < cells[d]) continue;
-                if (domain.periodic[d])
-                  n[d] = (n[d] + cells[d]) % cells[d];
-                else
-                  inside = false;
-              }
-              if (!inside) continue;
-              const auto neighbour = static_cast<std::size_t>((n[2] * cells[1] + n[1]) * cells[0] + n[0]);
-              if (!repeats) {
-                link_cells(c_begin, c_end, neighbour, false);
-                continue;
-              }
-              // Repeated cells only repeat unions; each pair from its first member.
-              for (std::uint32_t a = c_begin; a < c_end; ++a) {
-                for (std::uint32_t b = std::max(a + 1, cell_start[neighbour]); b < cell_start[neighbour + 1];
-                     ++b) {
-                  const double reach = radius[a] + radius[b] + gap;
-                  if (norm2(image(position[a] - position[b])) < reach * reach) sets.unite(a, b);
+  // The links of the cells in x layers [x_begin, x_end): with `across` false, those to cells in
+  // the same layers, else those to cells outside them. The disjoint sets of particles in
+  // different slabs share no element, so slabs can be linked at once on several threads.
+  auto link_slab = [&](long long x_begin, long long x_end, bool across) {
+    for (long long cx = x_begin; cx < x_end; ++cx)
+      for (long long cy = 0; cy < cells[1]; ++cy)
+        for (long long cz = 0; cz < cells[2]; ++cz) {
+          const std::size_t c = cell_index(cx, cy, cz);
+          const std::uint32_t c_begin = cell_start[c], c_end = cell_start[c + 1];
+          if (c_begin == c_end) continue;
+          if (!repeats && !across) link_cells(c_begin, c_end, c, true);
+          for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dz = -1; dz <= 1; ++dz) {
+                const bool forward = dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0)));
+                if (!repeats && !forward) continue;
+                long long n[3] = {cx + dx, cy + dy, cz + dz};
+                bool inside = true;
+                for (int d = 0; d < 3; ++d) {
+                  if (n[d] >= 0 && n[d] < cells[d]) continue;
+                  if (domain.periodic[d])
+                    n[d] = (n[d] + cells[d]) % cells[d];
+                  else
+                    inside = false;
+                }
+                if (!inside) continue;
+                if ((n[0] >= x_begin && n[0] < x_end) == across) continue;
+                const std::size_t neighbour = cell_index(n[0], n[1], n[2]);
+                if (!repeats) {
+                  link_cells(c_begin, c_end, neighbour, false);
+                  continue;
+                }
+                // Repeated cells only repeat unions; each pair from its first member.
+                for (std::uint32_t a = c_begin; a < c_end; ++a) {
+                  for (std::uint32_t b = std::max(a + 1, cell_start[neighbour]);
+                       b < cell_start[neighbour + 1]; ++b) {
+                    const double reach = radius[a] + radius[b] + gap;
+                    if (norm2(image(position[a] - position[b])) < reach * reach) sets.unite(a, b);
+                  }
                 }
               }
-            }
-      }
+        }
+  };
+  // Slabs of x layers with about as many particles each on the team's threads, then the links
+  // between slabs on this one.
+  const int threads = repeats ? 1 : team_threads(static_cast<std::ptrdiff_t>(count), kParallelMinimum);
+  if (threads > 1) {
+    std::vector<long long> slab_start(static_cast<std::size_t>(threads) + 1, cells[0]);
+    slab_start[0] = 0;
+    for (int t = 1; t < threads; ++t) {
+      const std::size_t target = count * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+      long long layer = slab_start[static_cast<std::size_t>(t) - 1];
+      while (layer < cells[0] && cell_start[cell_index(layer, 0, 0)] < target) ++layer;
+      slab_start[static_cast<std::size_t>(t)] = layer;
+    }
+    ThreadTeam::instance().run(threads, [&](const TeamMember& member) {
+      const auto t = static_cast<std::size_t>(member.thread());
+      link_slab(slab_start[t], slab_start[t + 1], false);
+    });
+    for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t)
+      link_slab(slab_start[t], slab_start[t + 1], true);
+  } else {
+    link_slab(0, cells[0], false);
+  }
   std::uint32_t best_root = 0;
   long long best_size = -1;
   ParticleStore::Id best_id = 0;

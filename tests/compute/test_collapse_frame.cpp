@@ -1,6 +1,7 @@
 // The geometry shared by the collapse computes: sphere-slab volumes, the stoppage test on a
 // synthetic front history, and the main cluster.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -86,31 +87,29 @@ TEST(CollapseFrame, MainClusterIsTheLargestConnectedGroup) {
 std::vector<std::uint8_t> brute_force_cluster(const Simulation& sim, double gap) {
   const ParticleStore& p = sim.particles;
   const std::size_t n = p.size();
-  std::vector<std::size_t> label(n);
-  for (std::size_t i = 0; i < n; ++i) label[i] = i;
-  // Relabel until no link joins two labels (a simple fixed point, fine for a few hundred).
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double reach = p.radius[i] + p.radius[j] + gap;
-        if (norm2(sim.domain.minimum_image(p.x[i] - p.x[j])) >= reach * reach) continue;
-        const std::size_t low = std::min(label[i], label[j]);
-        if (label[i] != low || label[j] != low) changed = true;
-        label[i] = label[j] = low;
-      }
-  }
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](std::size_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double reach = p.radius[i] + p.radius[j] + gap;
+      if (norm2(sim.domain.minimum_image(p.x[i] - p.x[j])) < reach * reach) parent[find(i)] = find(j);
+    }
   std::vector<std::size_t> size(n, 0);
   std::vector<long long> lowest(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
-    ++size[label[i]];
-    if (lowest[label[i]] < 0 || p.id[i] < lowest[label[i]]) lowest[label[i]] = p.id[i];
+    const std::size_t root = find(i);
+    ++size[root];
+    if (lowest[root] < 0 || p.id[i] < lowest[root]) lowest[root] = p.id[i];
   }
   std::size_t best = 0;
   for (std::size_t l = 0; l < n; ++l)
     if (size[l] > size[best] || (size[l] == size[best] && size[l] > 0 && lowest[l] < lowest[best])) best = l;
   std::vector<std::uint8_t> members(n, 0);
-  for (std::size_t i = 0; i < n; ++i) members[i] = label[i] == best ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) members[i] = find(i) == best ? 1 : 0;
   return members;
 }
 
@@ -157,6 +156,44 @@ TEST(CollapseFrame, MainClusterMatchesBruteForceInPeriodicBoxes) {
       EXPECT_EQ(zigzag[i], sim.particles.id[i] <= 6 ? 1 : 0)
           << "particle " << sim.particles.id[i] << ", depth " << depth;
   }
+}
+
+// A cloud large enough for the links to be found in slabs on two threads, periodic in x (so
+// that the first and the last slab are neighbours) and z: the same cluster as brute force and
+// as one thread.
+TEST(CollapseFrame, MainClusterOnTwoThreadsMatchesBruteForce) {
+  testing::ScriptRunner runner;
+  runner.run(
+      "units si\natom_style sphere\nboundary p f p\nregion box block 0 0.05 0 0.04 0 0.006\ncreate_box 1 "
+      "box\ncreate_particles 1 random 2600 11 box diameter uniform 0.0008 0.0012 density 2650\n");
+  const Simulation& sim = runner.interpreter().simulation();
+  const int before = omp_get_max_threads();
+  for (const double gap : {2e-4, 4e-4}) {
+    const std::vector<std::uint8_t> slow = brute_force_cluster(sim, gap);
+    const auto count = std::count(slow.begin(), slow.end(), std::uint8_t{1});
+    EXPECT_GT(count, 1) << "gap " << gap;
+    EXPECT_LT(count, 2600) << "gap " << gap;
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      EXPECT_EQ(main_cluster(sim, 1u, gap), slow) << "gap " << gap << ", " << threads << " thread(s)";
+    }
+  }
+  // Two bands at the ends of the box, in the first and the last slab, joined only through the
+  // periodic boundary in x: one cluster of nearly all the grains (more than one band holds).
+  testing::ScriptRunner bands;
+  bands.run(
+      "units si\natom_style sphere\nboundary p f p\nregion box block 0 0.05 0 0.04 0 0.006\ncreate_box 1 "
+      "box\nregion left block 0 0.012 INF INF INF INF\nregion right block 0.038 0.05 INF INF INF INF\n"
+      "create_particles 1 random 1100 5 left diameter uniform 0.0008 0.0012 density 2650\n"
+      "create_particles 1 random 1100 6 right diameter uniform 0.0008 0.0012 density 2650\n");
+  const Simulation& banded = bands.interpreter().simulation();
+  const std::vector<std::uint8_t> joined = brute_force_cluster(banded, 4e-4);
+  EXPECT_GT(std::count(joined.begin(), joined.end(), std::uint8_t{1}), 2000);
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    EXPECT_EQ(main_cluster(banded, 1u, 4e-4), joined) << threads << " thread(s)";
+  }
+  omp_set_num_threads(before);
 }
 
 }  // namespace
