@@ -15,6 +15,7 @@
 #include "compute/collapse_frame.h"
 #include "compute/compute.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/serialize.h"
 #include "core/simulation.h"
 #include "core/strings.h"
@@ -202,41 +203,71 @@ class ComputeEnergy : public Compute {
     if (cached_version_ == sim.state_version) return cache_;  // every change of the particles advances it
     const ParticleStore& p = sim.particles;
     EnergySums s;
-    const int axes[3] = {frame_.direction, frame_.vertical, 3 - frame_.direction - frame_.vertical};
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!(p.mask[i] & group_bit())) continue;
       const double height = frame_.potential_height(p.x[i]);
       const double volume = 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
       s.potential += p.mass[i] * frame_.gravity * height;
       s.reduced_potential += (p.mass[i] - frame_.fluid_density * volume) * frame_.gravity * height;
-      for (int a = 0; a < 3; ++a) s.kinetic[a] += 0.5 * p.mass[i] * p.v[i][axes[a]] * p.v[i][axes[a]];
       s.rotational += 0.5 * norm2(p.omega[i]) / p.inv_inertia[i];
     }
+    const std::array<double, 3> kinetic = kinetic_sums(sim);
+    for (int a = 0; a < 3; ++a) s.kinetic[a] = kinetic[static_cast<std::size_t>(a)];
     cache_ = s;
     cached_version_ = sim.state_version;
     return cache_;
   }
 
-  /// E_kx^p and E_ky^p at the current state: current()'s kinetic sums along the first two axes
-  /// (the same operations in the same order: the same bits) without the rest of its sums, which
-  /// the sample at every step does not need.
-  std::array<double, 2> spreading_and_vertical_kinetic(const Simulation& sim) const {
-    if (cached_version_ == sim.state_version) return {cache_.kinetic[0], cache_.kinetic[1]};
+  /// 1/2 sum m_i u_i^2 over the group along the spreading, vertical and third axes, summed in
+  /// blocks of kBlock particles and then over the blocks in memory order: the same bits for any
+  /// number of threads. The blocks follow the pair loop's rows (NeighborList::particle_share,
+  /// whose split points are multiples of kBlock), so that each thread reads the velocities its
+  /// own core wrote last; summed on the calling thread, they would pass between the cores at
+  /// every step (the sample runs at every step).
+  /// (The first `Axes` of them: the sample at every step needs two.)
+  template <int Axes = 3>
+  std::array<double, 3> kinetic_sums(const Simulation& sim) {
+    constexpr auto kBlock = static_cast<std::ptrdiff_t>(NeighborList::kRowAlignment);
     const ParticleStore& p = sim.particles;
-    const int x = frame_.direction, y = frame_.vertical;
+    const auto n = static_cast<std::ptrdiff_t>(p.size());
+    const int ax = frame_.direction, ay = frame_.vertical, az = 3 - frame_.direction - frame_.vertical;
     const unsigned bit = group_bit();
-    double kinetic_x = 0.0, kinetic_y = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!(p.mask[i] & bit)) continue;
-      kinetic_x += 0.5 * p.mass[i] * p.v[i][x] * p.v[i][x];
-      kinetic_y += 0.5 * p.mass[i] * p.v[i][y] * p.v[i][y];
-    }
-    return {kinetic_x, kinetic_y};
+    const Vec3* const v = p.v.data();
+    const double* const mass = p.mass.data();
+    const unsigned* const mask = p.mask.data();
+    block_kinetic_.resize(static_cast<std::size_t>((n + kBlock - 1) / kBlock));
+    std::array<double, 3>* const blocks = block_kinetic_.data();
+    parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
+      auto [begin, end] = sim.neighbors.particle_share(member.thread(), member.threads(), n);
+      // Whole blocks (the share's bounds are multiples of kBlock unless the list has no split
+      // for these particles; rounded, the threads' blocks still cover each block once).
+      begin = (begin + kBlock - 1) / kBlock * kBlock;
+      end = end == n ? n : (end + kBlock - 1) / kBlock * kBlock;
+      for (std::ptrdiff_t block = begin; block < end; block += kBlock) {
+        double sx = 0.0, sy = 0.0, sz = 0.0;
+        const std::ptrdiff_t stop = std::min(end, block + kBlock);
+        for (std::ptrdiff_t i = block; i < stop; ++i) {
+          if (!(mask[i] & bit)) continue;
+          const double half_mass = 0.5 * mass[i];
+          sx += half_mass * v[i][ax] * v[i][ax];
+          sy += half_mass * v[i][ay] * v[i][ay];
+          if constexpr (Axes == 3) sz += half_mass * v[i][az] * v[i][az];
+        }
+        blocks[block / kBlock] = {sx, sy, sz};
+      }
+    });
+    std::array<double, 3> total{0.0, 0.0, 0.0};
+    for (const std::array<double, 3>& sum : block_kinetic_)
+      for (std::size_t a = 0; a < 3; ++a) total[a] += sum[a];
+    return total;
   }
 
   /// Trapezoidal time integrals of E_kx^p and E_ky^p and their peaks.
   void sample(const Simulation& sim) {
-    const std::array<double, 2> kinetic = spreading_and_vertical_kinetic(sim);
+    const std::array<double, 3> kinetic =
+        cached_version_ == sim.state_version
+            ? std::array<double, 3>{cache_.kinetic[0], cache_.kinetic[1], cache_.kinetic[2]}
+            : kinetic_sums<2>(sim);
     const double t = sim.time - t0_;
     for (int a = 0; a < 2; ++a) {
       integral_[a] += 0.5 * (last_[a] + kinetic[a]) * (t - last_time_);
@@ -270,6 +301,7 @@ class ComputeEnergy : public Compute {
   double last_time_ = 0.0;
   EnergySums cache_;
   long long cached_version_ = -1;
+  std::vector<std::array<double, 3>> block_kinetic_;  ///< kinetic_sums' per block
 };
 
 }  // namespace

@@ -2,10 +2,14 @@
 // eps_y and the peak in closed form), and eps_x of a particle moving at constant speed.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
+#include "core/simulation.h"
+#include "support/dem_fixture.h"
 #include "support/script_runner.h"
 
 namespace talus {
@@ -21,6 +25,28 @@ const std::string kBox =
 
 double value(ScriptRunner& runner, const std::string& expression) {
   return runner.interpreter().evaluator().evaluate(expression);
+}
+
+// A pile of 2,400 grains collapsing, on one thread and on two (the kinetic sums of every step
+// split between them in blocks): the same bits, and the kinetic energy of the hand sum.
+TEST(ComputeEnergy, TwoThreadsGiveTheBitsOfOne) {
+  std::vector<std::vector<double>> results;
+  const int before = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    ScriptRunner runner;
+    runner.run(testing::two_thread_pile_script() +
+               "fix move all nve/sphere\ncompute e all energy\nunfix front\nrun 400\n");
+    const ParticleStore& p = runner.interpreter().simulation().particles;
+    double kinetic = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) kinetic += 0.5 * p.mass[i] * norm2(p.v[i]);
+    EXPECT_GT(kinetic, 0.0);
+    EXPECT_NEAR(value(runner, "c_e[ekp]"), kinetic, 1e-12 * kinetic) << threads << " thread(s)";
+    results.push_back({value(runner, "c_e[ekxp]"), value(runner, "c_e[ekyp]"), value(runner, "c_e[epsx]"),
+                       value(runner, "c_e[epsy]"), value(runner, "c_e[ekxp_max]"), value(runner, "c_e[ed]")});
+  }
+  omp_set_num_threads(before);
+  EXPECT_EQ(results[0], results[1]);
 }
 
 // Four particles at known heights and velocities: every entry against the sum by hand.
