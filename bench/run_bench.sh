@@ -36,6 +36,15 @@ awk -v copies=4 '
     next }
   { print }' collapse_a1.data > collapse_a1_x4.data
 sed "s/collapse_a1.data/collapse_a1_x4.data/" in.bench > in.bench_x4
+# With the diagnostics of examples/collapse/in.collapse on the column (type 1).
+sed "s/^run 100000/group col type 1\n\
+compute energy col energy base 0.001 normalize yes\n\
+compute front col front base 0.001 initial 0.04 0.04\n\
+compute deposit col deposit base 0.001 initial 0.04 0.04\n\
+fix series all ave\/time 100 1 1000 c_front[tn] c_front[tnr] c_front[xfl] c_front[xfh] c_front[ufn] c_front[ytn] c_energy[ekp] c_energy[ekxp] c_energy[ekyp] c_energy[ekf] c_energy[ekxf] c_energy[ekyf] c_energy[dep] c_energy[depr] c_energy[ed] file series.csv\n\
+variable rest equal (c_front[tnr]>2)*((c_front[stopped]==1)||(c_energy[ekp]<1e-6))\n\
+fix rest all halt 1000 v_rest == 1 error continue message no\n\
+run $steps/" in.bench_collapse > in.bench_study
 
 loop_time() { grep -m1 "Loop time of" "$1" | awk '{print $4}'; }
 rss_kb() { awk '/Maximum resident/ {print $6}' "$1"; }
@@ -50,7 +59,7 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2 w1 w2 x4 x4_2
+declare -a lig t1 t2 w1 w2 x4 x4_2 s1 s2
 for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
   t1+=("$(run_talus 1 in.bench t1_$rep)")
@@ -59,6 +68,8 @@ for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all a
   w2+=("$(run_talus 2 in.bench_wet w2_$rep)")
   x4+=("$(run_talus 1 in.bench_x4 x4_$rep)")  # in the rounds too: the 4x ratio is best against best
   x4_2+=("$(run_talus 2 in.bench_x4 x4_2_$rep)")
+  s1+=("$(run_talus 1 in.bench_study s1_$rep)")
+  s2+=("$(run_talus 2 in.bench_study s2_$rep)")
 done
 OMP_NUM_THREADS=1 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" one.dump
 OMP_NUM_THREADS=2 "$talus" -in in.bench_dump -log none > /dev/null; mv "final_$steps.dump" two.dump
@@ -81,6 +92,9 @@ x4_time=$(best "${x4[@]}")
 echo "  Talus, 1 thread, 4x  : $x4_time   ($(rate $((4 * n)) "$x4_time") particle-steps/s)"
 x4_2_time=$(best "${x4_2[@]}")
 echo "  Talus, 2 threads, 4x : $x4_2_time   ($(rate $((4 * n)) "$x4_2_time") particle-steps/s)"
+s1_best=$(best "${s1[@]}"); s2_best=$(best "${s2[@]}")
+echo "  Talus, 1 thread, with the study's computes : $s1_best   ($(rate $n "$s1_best") particle-steps/s)"
+echo "  Talus, 2 threads, with the study's computes: $s2_best   ($(rate $n "$s2_best") particle-steps/s)"
 echo "ratios:"
 if [ $have_liggghts = 1 ]; then
   echo "  Talus 1 thread / LIGGGHTS : $(awk -v a="$lig_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
@@ -111,6 +125,8 @@ echo "  under water / dry, 1 thread, by the coupling timer of each underwater ru
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  Talus 2 threads / 1 thread, round by round: $(round_ratios t1 t2)"
 echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
+echo "  with the study's computes, 2 threads / 1 thread: $(awk -v a="$s1_best" -v b="$s2_best" 'BEGIN { printf "%.2f", a / b }')"
+echo "  with the study's computes / without, 1 thread: $(awk -v a="$s1_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  cost per particle-step, 4x case / 1x case: $(awk -v a="$x4_time" -v b="$t1_best" 'BEGIN { printf "%.2f", a / (4 * b) }')"
 echo "  4x case, 2 threads / 1 thread: $(awk -v a="$x4_time" -v b="$x4_2_time" 'BEGIN { printf "%.2f", a / b }')"
 rss1=${t1[0]#* }; rss4=${x4[0]#* }
