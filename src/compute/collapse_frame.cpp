@@ -217,11 +217,19 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
     }
   };
   // Each pair of cells once: a cell with itself and with the 13 neighbours after it in
-  // (x, y, z) order. Along a periodic axis of fewer than three cells the neighbours repeat, so
-  // there every neighbouring cell is visited from both sides, each particle pair from its
-  // first member (in sorted order) only.
+  // (x, y, z) order. Along a periodic axis of fewer than three cells the neighbours would
+  // repeat, so there every neighbouring cell is visited from both sides, each particle pair
+  // from its first member (in sorted order) only.
+  // Along such an axis the offsets that reach distinct cells: 0 for one cell, 0 and 1 for two.
   bool repeats = false;
-  for (int d = 0; d < 3; ++d) repeats = repeats || (domain.periodic[d] && cells[d] < 3);
+  std::array<std::vector<int>, 3> offsets;
+  for (int d = 0; d < 3; ++d) {
+    const bool few = domain.periodic[d] && cells[d] < 3;
+    repeats = repeats || few;
+    offsets[d] = !few            ? std::vector<int>{-1, 0, 1}
+                 : cells[d] == 1 ? std::vector<int>{0}
+                                 : std::vector<int>{0, 1};
+  }
   // The links of the cells in x layers [x_begin, x_end): with `across` false, those to cells in
   // the same layers, else those to cells outside them. The disjoint sets of particles in
   // different slabs share no element, so slabs can be linked at once on several threads.
@@ -233,9 +241,9 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
           const std::uint32_t c_begin = cell_start[c], c_end = cell_start[c + 1];
           if (c_begin == c_end) continue;
           if (!repeats && !across) link_cells(c_begin, c_end, c, true);
-          for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dz = -1; dz <= 1; ++dz) {
+          for (const int dx : offsets[0])
+            for (const int dy : offsets[1])
+              for (const int dz : offsets[2]) {
                 const bool forward = dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0)));
                 if (!repeats && !forward) continue;
                 long long n[3] = {cx + dx, cy + dy, cz + dz};
@@ -254,7 +262,7 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
                   link_cells(c_begin, c_end, neighbour, false);
                   continue;
                 }
-                // Repeated cells only repeat unions; each pair from its first member.
+                // Each pair from its first member.
                 for (std::uint32_t a = c_begin; a < c_end; ++a) {
                   for (std::uint32_t b = std::max(a + 1, cell_start[neighbour]);
                        b < cell_start[neighbour + 1]; ++b) {
@@ -267,7 +275,7 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
   };
   // Slabs of x layers with about as many particles each on the team's threads, then the links
   // between slabs on this one.
-  const int threads = repeats ? 1 : team_threads(static_cast<std::ptrdiff_t>(count), kParallelMinimum);
+  const int threads = team_threads(static_cast<std::ptrdiff_t>(count), kParallelMinimum);
   if (threads > 1) {
     std::vector<long long> slab_start(static_cast<std::size_t>(threads) + 1, cells[0]);
     slab_start[0] = 0;

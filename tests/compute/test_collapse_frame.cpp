@@ -162,20 +162,24 @@ TEST(CollapseFrame, MainClusterMatchesBruteForceInPeriodicBoxes) {
 // that the first and the last slab are neighbours) and z: the same cluster as brute force and
 // as one thread.
 TEST(CollapseFrame, MainClusterOnTwoThreadsMatchesBruteForce) {
-  testing::ScriptRunner runner;
-  runner.run(
-      "units si\natom_style sphere\nboundary p f p\nregion box block 0 0.05 0 0.04 0 0.006\ncreate_box 1 "
-      "box\ncreate_particles 1 random 2600 11 box diameter uniform 0.0008 0.0012 density 2650\n");
-  const Simulation& sim = runner.interpreter().simulation();
   const int before = omp_get_max_threads();
-  for (const double gap : {2e-4, 4e-4}) {
-    const std::vector<std::uint8_t> slow = brute_force_cluster(sim, gap);
-    const auto count = std::count(slow.begin(), slow.end(), std::uint8_t{1});
-    EXPECT_GT(count, 1) << "gap " << gap;
-    EXPECT_LT(count, 2600) << "gap " << gap;
-    for (const int threads : {1, 2}) {
-      omp_set_num_threads(threads);
-      EXPECT_EQ(main_cluster(sim, 1u, gap), slow) << "gap " << gap << ", " << threads << " thread(s)";
+  // A box 6 mm deep (three or four cell layers) and one 2.5 mm deep (one layer in z).
+  for (const std::string box : {"0 0.05 0 0.04 0 0.006", "0 0.08 0 0.04 0 0.0025"}) {
+    testing::ScriptRunner runner;
+    runner.run("units si\natom_style sphere\nboundary p f p\nregion box block " + box +
+               "\ncreate_box 1 box\ncreate_particles 1 random 2600 11 box diameter uniform 0.0008 0.0012 "
+               "density 2650\n");
+    const Simulation& sim = runner.interpreter().simulation();
+    for (const double gap : {2e-4, 4e-4}) {
+      const std::vector<std::uint8_t> slow = brute_force_cluster(sim, gap);
+      const auto count = std::count(slow.begin(), slow.end(), std::uint8_t{1});
+      EXPECT_GT(count, 1) << box << ", gap " << gap;
+      EXPECT_LT(count, 2600) << box << ", gap " << gap;
+      for (const int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        EXPECT_EQ(main_cluster(sim, 1u, gap), slow)
+            << box << ", gap " << gap << ", " << threads << " thread(s)";
+      }
     }
   }
   // Two bands at the ends of the box, in the first and the last slab, joined only through the
