@@ -200,13 +200,16 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
   // Linked when the surface gap is below `gap`: |x_a - x_b| < r_a + r_b + gap (minimum image).
   DisjointSets sets(count);
   const MinimumImage image = domain.image();
-  auto link_cells = [&](std::uint32_t a_begin, std::uint32_t a_end, std::size_t neighbour, bool same) {
+  // The links of particles [a_begin, a_end) to those of cell `neighbour`; with `after`, only
+  // to those after them in sorted order (within one cell, or a cell visited from both sides).
+  auto link_cells = [&](std::uint32_t a_begin, std::uint32_t a_end, std::size_t neighbour, bool after) {
     const std::uint32_t b_end = cell_start[neighbour + 1];
     for (std::uint32_t a = a_begin; a < a_end; ++a) {
       const Vec3 xa = position[a];
       const double ra = radius[a];
       std::uint32_t root = sets.find(a);
-      for (std::uint32_t b = same ? a + 1 : cell_start[neighbour]; b < b_end; ++b) {
+      for (std::uint32_t b = after ? std::max(a + 1, cell_start[neighbour]) : cell_start[neighbour];
+           b < b_end; ++b) {
         if (sets.find(b) == root) continue;  // joined already: the distance cannot change that
         const double reach = ra + radius[b] + gap;
         if (norm2(image(xa - position[b])) < reach * reach) {
@@ -218,9 +221,9 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
   };
   // Each pair of cells once: a cell with itself and with the 13 neighbours after it in
   // (x, y, z) order. Along a periodic axis of fewer than three cells the neighbours would
-  // repeat, so there every neighbouring cell is visited from both sides, each particle pair
-  // from its first member (in sorted order) only.
-  // Along such an axis the offsets that reach distinct cells: 0 for one cell, 0 and 1 for two.
+  // repeat; there only the offsets that reach distinct cells (0 for one cell, 0 and 1 for two)
+  // are taken, every neighbouring cell is visited from both sides, and each particle pair from
+  // its first member (in sorted order) only.
   bool repeats = false;
   std::array<std::vector<int>, 3> offsets;
   for (int d = 0; d < 3; ++d) {
@@ -257,19 +260,7 @@ std::vector<std::uint8_t> main_cluster(const Simulation& sim, unsigned group_bit
                 }
                 if (!inside) continue;
                 if ((n[0] >= x_begin && n[0] < x_end) == across) continue;
-                const std::size_t neighbour = cell_index(n[0], n[1], n[2]);
-                if (!repeats) {
-                  link_cells(c_begin, c_end, neighbour, false);
-                  continue;
-                }
-                // Each pair from its first member.
-                for (std::uint32_t a = c_begin; a < c_end; ++a) {
-                  for (std::uint32_t b = std::max(a + 1, cell_start[neighbour]);
-                       b < cell_start[neighbour + 1]; ++b) {
-                    const double reach = radius[a] + radius[b] + gap;
-                    if (norm2(image(position[a] - position[b])) < reach * reach) sets.unite(a, b);
-                  }
-                }
+                link_cells(c_begin, c_end, cell_index(n[0], n[1], n[2]), repeats);
               }
         }
   };
