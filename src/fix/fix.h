@@ -75,6 +75,9 @@ class Fix {
   /// False for a fix whose post_force never touches forces or torques (the default, true, is
   /// the safe answer): a run then knows which fix is the first to add to the pair forces.
   [[nodiscard]] virtual bool modifies_forces() const { return true; }
+  /// True for a fix whose post_force reads and writes the forces of frozen particles only (fix
+  /// freeze): a gravity field, which skips them, may then be applied before it.
+  [[nodiscard]] virtual bool touches_only_frozen() const { return false; }
   /// True for time integrators (a run warns when no fix moves the particles).
   [[nodiscard]] virtual bool integrates() const { return false; }
   /// True for a fix whose post_force and final_integrate, in the step about to be computed

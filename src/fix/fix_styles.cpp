@@ -195,6 +195,7 @@ class FixFreeze : public Fix {
  public:
   explicit FixFreeze(FixContext& c) : Fix(c.id, c.group, c.group_bit) { c.args.finish(); }
   const char* style() const override { return "freeze"; }
+  bool touches_only_frozen() const override { return true; }
 
   void setup(Simulation& sim) override {
     ParticleStore& p = sim.particles;

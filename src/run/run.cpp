@@ -78,11 +78,14 @@ bool uses_rolling(const Simulation& sim) {
   return sim.pair && sim.pair->settings().rolling != RollingModel::None;
 }
 
-/// The first fix to touch the forces when it is a gravity field, and its acceleration (else
-/// none): the Hertz pair loop may add it in the fix's place (compute_forces).
+/// The first fix to touch the forces of particles that are not frozen when it is a gravity
+/// field, and its acceleration (else none): the Hertz pair loop may add it in the fix's place
+/// (compute_forces). A fix before it that touches frozen particles only (fix freeze) works on
+/// other particles than gravity, so the two give the same bits in either order.
 std::pair<const Fix*, std::optional<BodyAcceleration>> first_gravity(const Simulation& sim) {
-  const auto first = std::find_if(sim.fixes.begin(), sim.fixes.end(),
-                                  [](const std::unique_ptr<Fix>& fix) { return fix->modifies_forces(); });
+  const auto first = std::find_if(sim.fixes.begin(), sim.fixes.end(), [](const std::unique_ptr<Fix>& fix) {
+    return fix->modifies_forces() && !fix->touches_only_frozen();
+  });
   if (first != sim.fixes.end())
     if (const std::optional<Vec3> g = (*first)->gravity())
       return {first->get(), BodyAcceleration{*g, (*first)->group_bit()}};

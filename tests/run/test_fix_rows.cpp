@@ -110,5 +110,29 @@ TEST(FixRows, RowsInThePairLoopGiveTheBitsOfTheFixesOwnLoops) {
     }
 }
 
+// Fix freeze before fix gravity (the pile's order) lets the pair loop add m g in gravity's place
+// (first_gravity): freeze touches the frozen particles only, which gravity skips. A viscous
+// drag on an empty group between them, which touches no force but keeps gravity from being the
+// first fix to touch them, makes the run add it in the fix's own loop: the same bits.
+TEST(FixRows, GravityAfterFreezeAddedInThePairLoopGivesTheBitsOfTheFix) {
+  std::vector<std::vector<Vec3>> states;
+  for (const bool drag : {false, true}) {
+    testing::ScriptRunner runner;
+    std::string script = testing::two_thread_pile_script();
+    const std::string gravity = "fix g all gravity 9.81 vector 0 -1 0\n";
+    const auto at = script.find(gravity);
+    ASSERT_NE(at, std::string::npos);
+    if (drag) script.insert(at, "group nobody id 999999\nfix drag nobody viscous 1e-3\n");
+    runner.run(script + "fix move all nve/sphere\nunfix front\nrun 300\n");
+    const Simulation& sim = runner.interpreter().simulation();
+    states.push_back(sim.particles.x);
+    states.push_back(sim.particles.v);
+    states.push_back(sim.particles.f);
+  }
+  EXPECT_TRUE(same_bits(states[0], states[3])) << "positions differ";
+  EXPECT_TRUE(same_bits(states[1], states[4])) << "velocities differ";
+  EXPECT_TRUE(same_bits(states[2], states[5])) << "forces differ";
+}
+
 }  // namespace
 }  // namespace talus
