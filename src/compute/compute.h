@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/kinetic_tally.h"
 #include "core/registry.h"
 #include "script/arguments.h"
 
@@ -42,6 +43,10 @@ class Compute {
   /// Whether end_of_step reads the state at the end of step `sim.step` (as
   /// Fix::acts_at_step_end: the default, false, is for computes without end_of_step).
   [[nodiscard]] virtual bool acts_at_step_end(const Simulation&) const { return false; }
+  /// When all that end_of_step reads at the end of step `sim.step` is the kinetic energy of a
+  /// group, the tally it takes it from (its group and axes set, its blocks sized), else null: an
+  /// integrator that fuses the step with the next one then fills it (Fix::tallies_kinetic).
+  virtual KineticTally* kinetic_tally(const Simulation&) { return nullptr; }
   /// At the end of every run: files written, and the lines this compute adds to the summary
   /// block of the log (none by default).
   virtual void end_of_run(Simulation&, std::vector<std::string>& /*summary*/) {}

@@ -118,6 +118,16 @@ class ComputeEnergy : public Compute {
 
   void end_of_step(Simulation& sim) override { sample(sim); }
   bool acts_at_step_end(const Simulation&) const override { return true; }  // every step
+  /// The sample reads E_kx^p and E_ky^p only: an integrator that fuses the step with the next
+  /// may sum them for it, in the blocks of kinetic_sums.
+  KineticTally* kinetic_tally(const Simulation& sim) override {
+    constexpr std::size_t kBlock = NeighborList::kRowAlignment;
+    tally_.group_bit = group_bit();
+    tally_.axis_x = frame_.direction;
+    tally_.axis_y = frame_.vertical;
+    tally_.blocks.resize((sim.particles.size() + kBlock - 1) / kBlock);
+    return &tally_;
+  }
 
   void reset(Simulation& sim) override {
     const EnergySums& s = current(sim);
@@ -264,10 +274,16 @@ class ComputeEnergy : public Compute {
 
   /// Trapezoidal time integrals of E_kx^p and E_ky^p and their peaks.
   void sample(const Simulation& sim) {
-    const std::array<double, 3> kinetic =
-        cached_version_ == sim.state_version
-            ? std::array<double, 3>{cache_.kinetic[0], cache_.kinetic[1], cache_.kinetic[2]}
-            : kinetic_sums<2>(sim);
+    std::array<double, 3> kinetic{0.0, 0.0, 0.0};
+    if (tally_.step == sim.step) {  // summed by the integrator for this step, in the same blocks
+      for (const std::array<double, 3>& sum : tally_.blocks)
+        for (std::size_t a = 0; a < 2; ++a) kinetic[a] += sum[a];
+      tally_.step = -1;  // used once
+    } else if (cached_version_ == sim.state_version) {
+      kinetic = {cache_.kinetic[0], cache_.kinetic[1], cache_.kinetic[2]};
+    } else {
+      kinetic = kinetic_sums<2>(sim);
+    }
     const double t = sim.time - t0_;
     for (int a = 0; a < 2; ++a) {
       integral_[a] += 0.5 * (last_[a] + kinetic[a]) * (t - last_time_);
@@ -302,6 +318,7 @@ class ComputeEnergy : public Compute {
   EnergySums cache_;
   long long cached_version_ = -1;
   std::vector<std::array<double, 3>> block_kinetic_;  ///< kinetic_sums' per block
+  KineticTally tally_;
 };
 
 }  // namespace

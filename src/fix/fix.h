@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/domain.h"
+#include "core/kinetic_tally.h"
 #include "core/registry.h"
 #include "core/vec3.h"
 #include "script/arguments.h"
@@ -96,11 +97,16 @@ class Fix {
   virtual void final_integrate_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}
   /// True for an integrator that offers final_then_initial_rows.
   [[nodiscard]] virtual bool fuses_steps() const { return false; }
+  /// True when its final_then_initial_rows also fills the `tallies` it is given.
+  [[nodiscard]] virtual bool tallies_kinetic() const { return false; }
   /// final_integrate_rows on [begin, end), then the next step's initial_integrate on the same
   /// rows, each piece followed by `follow_up` (initial_integrate_then): the bits of the two
-  /// hooks called one after the other. Must not throw (see acts_per_particle).
+  /// hooks called one after the other. With tallies_kinetic, it also sets each tally's blocks
+  /// of those rows (the rows start at a multiple of the block size) from the velocities
+  /// between the two halves. Must not throw (see acts_per_particle).
   virtual void final_then_initial_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/,
-                                       DriftFollowUp& /*follow_up*/) {}
+                                       DriftFollowUp& /*follow_up*/,
+                                       const std::vector<KineticTally*>& /*tallies*/) {}
 
  private:
   std::string id_;

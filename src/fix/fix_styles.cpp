@@ -85,6 +85,25 @@ class FixNveSphere : public Fix {
     return true;
   }
 
+  /// Adds to the tallies the kinetic energy of [begin, end) after this step's second half kick,
+  /// v + (dt/2) F/m for the group's particles that are not frozen (the other particles keep v),
+  /// with the operations of that kick and of compute energy's sums.
+  static void tally_end_of_step(const ParticleStore& p, const std::vector<KineticTally*>& tallies,
+                                unsigned bit, double half, std::ptrdiff_t begin, std::ptrdiff_t end) {
+    constexpr auto kBlock = static_cast<std::ptrdiff_t>(NeighborList::kRowAlignment);
+    for (std::ptrdiff_t i = begin; i < end; ++i) {
+      const bool active = (p.mask[i] & bit) != 0 && p.frozen[i] == 0;
+      const Vec3 v_end = active ? p.v[i] + (half * p.inv_mass[i]) * p.f[i] : p.v[i];
+      const double half_mass = 0.5 * p.mass[i];
+      for (KineticTally* tally : tallies) {
+        if (!(p.mask[i] & tally->group_bit)) continue;
+        std::array<double, 3>& block = tally->blocks[static_cast<std::size_t>(i / kBlock)];
+        block[0] += half_mass * v_end[tally->axis_x] * v_end[tally->axis_x];
+        block[1] += half_mass * v_end[tally->axis_y] * v_end[tally->axis_y];
+      }
+    }
+  }
+
   void final_integrate(Simulation& sim) override {
     const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
     parallel_region(n, kParallelMinimum, [&](const TeamMember& member) {
@@ -105,16 +124,24 @@ class FixNveSphere : public Fix {
     });
   }
   bool fuses_steps() const override { return true; }
+  bool tallies_kinetic() const override { return true; }
   void final_then_initial_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end,
-                               DriftFollowUp& follow_up) override {
+                               DriftFollowUp& follow_up, const std::vector<KineticTally*>& tallies) override {
     ParticleStore& p = sim.particles;
     const double half = 0.5 * sim.dt;
     const double dt = sim.dt;
     const unsigned bit = group_bit();
     const auto n = static_cast<std::ptrdiff_t>(p.size());
+    // The tallies' blocks of these rows from +0; the particles left out below (frozen ones, at
+    // rest) would add +0, which changes no sum that starts from +0.
+    constexpr auto kBlock = static_cast<std::ptrdiff_t>(NeighborList::kRowAlignment);
+    for (KineticTally* tally : tallies)
+      for (std::ptrdiff_t block = begin / kBlock; block < (end + kBlock - 1) / kBlock; ++block)
+        tally->blocks[static_cast<std::size_t>(block)] = {0.0, 0.0, 0.0};
     sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
       for (std::ptrdiff_t piece = lo; piece < hi; piece += kDriftPiece) {
         const std::ptrdiff_t piece_end = std::min(hi, piece + kDriftPiece);
+        if (!tallies.empty()) tally_end_of_step(p, tallies, bit, half, piece, piece_end);
         verlet_second_then_first(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
                                  p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit,
                                  half, dt, piece, piece_end);

@@ -114,8 +114,9 @@ void compute_forces(Simulation& sim) {
 /// integrator does its final_then_initial_rows instead, followed by `next_drift`.
 class FixRows final : public RowWork {
  public:
-  FixRows(Simulation& sim, const Fix* fused, Fix* integrator, DriftFollowUp* next_drift)
-      : sim_(sim), fused_(fused), integrator_(integrator), next_drift_(next_drift) {}
+  FixRows(Simulation& sim, const Fix* fused, Fix* integrator, DriftFollowUp* next_drift,
+          const std::vector<KineticTally*>& tallies)
+      : sim_(sim), fused_(fused), integrator_(integrator), next_drift_(next_drift), tallies_(tallies) {}
   void after_sums(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
     for (auto& fix : sim_.fixes)
       if (fix.get() != fused_) fix->post_force_rows(sim_, begin, end);
@@ -123,7 +124,7 @@ class FixRows final : public RowWork {
   void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
     for (auto& fix : sim_.fixes)
       if (next_drift_ && fix.get() == integrator_)
-        fix->final_then_initial_rows(sim_, begin, end, *next_drift_);
+        fix->final_then_initial_rows(sim_, begin, end, *next_drift_, tallies_);
       else
         fix->final_integrate_rows(sim_, begin, end);
   }
@@ -133,6 +134,7 @@ class FixRows final : public RowWork {
   const Fix* fused_;
   Fix* integrator_;
   DriftFollowUp* next_drift_;
+  const std::vector<KineticTally*>& tallies_;
 };
 
 /// The run's one integrator when it offers Fix::final_then_initial_rows and no other fix
@@ -155,8 +157,10 @@ Fix* fusing_integrator(const Simulation& sim) {
 /// cache between the pair loop and the integration.
 /// With `next_drift`, the integrator may also do the next step's first half (its
 /// final_then_initial_rows, each piece followed by `next_drift`) on each thread's rows in that
-/// region; returns whether it did (the next step then starts after its drift).
-bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift) {
+/// region, and fill `tallies` (Fix::tallies_kinetic); returns whether it did (the next step then
+/// starts after its drift).
+bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift,
+                                const std::vector<KineticTally*>& tallies = {}) {
   const bool per_particle = sim.pair && sim.pair->has_row_loop() &&
                             std::all_of(sim.fixes.begin(), sim.fixes.end(),
                                         [&](const auto& fix) { return fix->acts_per_particle(sim); });
@@ -164,9 +168,10 @@ bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift) {
     const auto [gravity, body] = first_gravity(sim);
     const Fix* fused = body ? gravity : nullptr;
     Fix* integrator = next_drift ? fusing_integrator(sim) : nullptr;
+    if (integrator && !tallies.empty() && !integrator->tallies_kinetic()) integrator = nullptr;
     for (auto& fix : sim.fixes)
       if (fix.get() != fused) fix->before_rows(sim);
-    const FixRows rows(sim, fused, integrator, integrator ? next_drift : nullptr);
+    const FixRows rows(sim, fused, integrator, integrator ? next_drift : nullptr, tallies);
     if (sim.pair->compute_from_zero_then(sim, body ? &*body : nullptr, rows)) return integrator != nullptr;
   }
   compute_forces(sim);
@@ -175,16 +180,24 @@ bool forces_and_final_integrate(Simulation& sim, DriftFollowUp* next_drift) {
 }
 
 /// Whether anything reads the state at the end of step `sim.step`: thermo output, a restart
-/// file, a dump, a compute or a fix (their acts_at_step_end).
-bool state_read_at_step_end(const Simulation& sim) {
+/// file, a dump, a compute or a fix (their acts_at_step_end). A compute that reads only a
+/// kinetic tally (Compute::kinetic_tally) does not count; its tally goes to `tallies`.
+bool state_read_at_step_end(Simulation& sim, std::vector<KineticTally*>& tallies) {
   const long long step = sim.step;
+  tallies.clear();
   if (sim.thermo.every > 0 && step % sim.thermo.every == 0) return true;
   if (sim.restart.every > 0 && step % sim.restart.every == 0) return true;
-  return std::any_of(sim.dumps.begin(), sim.dumps.end(), [&](const auto& dump) { return dump->due(step); }) ||
-         std::any_of(sim.computes.begin(), sim.computes.end(),
-                     [&](const auto& compute) { return compute->acts_at_step_end(sim); }) ||
-         std::any_of(sim.fixes.begin(), sim.fixes.end(),
-                     [&](const auto& fix) { return fix->acts_at_step_end(sim); });
+  if (std::any_of(sim.dumps.begin(), sim.dumps.end(), [&](const auto& dump) { return dump->due(step); }) ||
+      std::any_of(sim.fixes.begin(), sim.fixes.end(),
+                  [&](const auto& fix) { return fix->acts_at_step_end(sim); }))
+    return true;
+  for (auto& compute : sim.computes) {
+    if (!compute->acts_at_step_end(sim)) continue;
+    KineticTally* tally = compute->kinetic_tally(sim);
+    if (!tally) return true;
+    tallies.push_back(tally);
+  }
+  return false;
 }
 
 /// The first half of a step's integration: every fix's initial_integrate, then the follow-up
@@ -376,6 +389,7 @@ void run_steps(Interpreter& in, long long steps) {
   // Whether the step's first half was done with the previous step's second half (then
   // `drift_moved` says whether a particle moved too far).
   bool drifted = false, drift_moved = false;
+  std::vector<KineticTally*> tallies;  // the computes' tallies for the fused steps
   auto rebuild_due = [&](long long step) {
     return step - last_build >= neighbor.delay && step % neighbor.every == 0;
   };
@@ -399,13 +413,15 @@ void run_steps(Interpreter& in, long long steps) {
     // When nothing reads the state between this step and the next, the next step's drift is done
     // with this step's second half kick (one parallel region a step instead of two). Not while
     // a signal waits: its handler needs the end of a step.
-    if (k < steps && !state_read_at_step_end(sim) && pending_signal() == 0) {
+    if (k < steps && !state_read_at_step_end(sim, tallies) && pending_signal() == 0) {
       const bool check = rebuild_due(sim.step + 1) && neighbor.check;
       // A changed particle count means a rebuild anyway (integrate_first_half).
       const bool count_changed = check && !sim.neighbors.built_for(sim.particles.size());
       DriftFollowUp follow_up = sim.neighbors.drift_follow_up(sim.domain, check && !count_changed);
-      drifted = forces_and_final_integrate(sim, &follow_up);
+      drifted = forces_and_final_integrate(sim, &follow_up, tallies);
       drift_moved = count_changed || follow_up.moved.load(std::memory_order_relaxed);
+      if (drifted)
+        for (KineticTally* tally : tallies) tally->step = sim.step;
     } else {
       forces_and_final_integrate(sim, nullptr);
     }

@@ -72,7 +72,7 @@ class CountingIntegrator : public Fix {
     for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) kick(sim, i);
   }
   void final_then_initial_rows(Simulation& sim, std::ptrdiff_t begin, std::ptrdiff_t end,
-                               DriftFollowUp& follow_up) override {
+                               DriftFollowUp& follow_up, const std::vector<KineticTally*>&) override {
     fused_calls.fetch_add(1);
     fused_rows.fetch_add(static_cast<std::size_t>(end - begin));
     for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {
@@ -215,6 +215,53 @@ TEST(FusedSteps, StepsAreFusedOnlyWhereNothingReadsTheStateBetweenThem) {
     EXPECT_TRUE(same_bits(run.x, reference.x)) << "positions differ, " << how;
     EXPECT_TRUE(same_bits(run.v, reference.v)) << "velocities differ, " << how;
   }
+}
+
+/// 300 steps of nve/sphere with compute energy (which samples at every step); with `unfused`, a
+/// fix that keeps the run from fusing steps. The energy's values and the final state.
+std::vector<double> run_with_energy(int threads, bool unfused, std::vector<Vec3>& x) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  testing::ScriptRunner runner;
+  runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
+  Simulation& sim = runner.interpreter().simulation();
+  if (unfused) sim.fixes.push_back(std::make_unique<RecordingFix>(1, false));
+  runner.run("compute e all energy\nunfix front\nrun 300\n");
+  omp_set_num_threads(before);
+  x = sim.particles.x;
+  std::vector<double> values;
+  for (const char* name : {"epsx", "epsy", "ekxp_max", "ekyp_max", "ekxp_tmax", "ekyp_tmax", "ekp", "ed"})
+    values.push_back(runner.interpreter().evaluator().evaluate(std::string("c_e[") + name + "]"));
+  return values;
+}
+
+// compute energy samples E_kx^p and E_ky^p at the end of every step: in fused steps nve/sphere
+// sums them between the two halves (Fix::tallies_kinetic), in the blocks of the compute's own
+// sums, so the time integrals and peaks are those of steps done one after the other.
+TEST(FusedSteps, ComputeEnergyTakesItsSamplesFromTheIntegrator) {
+  std::vector<Vec3> reference_x;
+  const std::vector<double> reference = run_with_energy(1, true, reference_x);
+  EXPECT_GT(reference[0], 0.0);  // the pile moved: eps_x > 0
+  for (const int threads : {1, 2}) {
+    std::vector<Vec3> x;
+    const std::vector<double> fused = run_with_energy(threads, false, x);
+    EXPECT_EQ(fused, reference) << threads << " thread(s)";
+    EXPECT_TRUE(same_bits(x, reference_x)) << "positions differ, " << threads << " thread(s)";
+  }
+}
+
+// An integrator that cannot sum the tally (the counting one) keeps a run with compute energy
+// from fusing steps.
+TEST(FusedSteps, NoFusionWithComputeEnergyWhenTheIntegratorCannotTally) {
+  testing::ScriptRunner runner;
+  runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\nunfix move\n");
+  Simulation& sim = runner.interpreter().simulation();
+  auto integrator = std::make_unique<CountingIntegrator>();
+  CountingIntegrator* counting = integrator.get();
+  sim.fixes.push_back(std::move(integrator));
+  runner.run("compute e all energy\nrun 20\n");
+  EXPECT_EQ(counting->initial_calls.load(), 20u);
+  EXPECT_EQ(counting->fused_calls.load(), 0u);
 }
 
 }  // namespace
