@@ -266,8 +266,13 @@ class ComputeEnergy : public Compute {
         blocks[block / kBlock] = {sx, sy, sz};
       }
     });
+    return sum_blocks(block_kinetic_);
+  }
+
+  /// The blocks' sums added in memory order.
+  static std::array<double, 3> sum_blocks(const std::vector<std::array<double, 3>>& blocks) {
     std::array<double, 3> total{0.0, 0.0, 0.0};
-    for (const std::array<double, 3>& sum : block_kinetic_)
+    for (const std::array<double, 3>& sum : blocks)
       for (std::size_t a = 0; a < 3; ++a) total[a] += sum[a];
     return total;
   }
@@ -276,8 +281,7 @@ class ComputeEnergy : public Compute {
   void sample(const Simulation& sim) {
     std::array<double, 3> kinetic{0.0, 0.0, 0.0};
     if (tally_.step == sim.step) {  // summed by the integrator for this step, in the same blocks
-      for (const std::array<double, 3>& sum : tally_.blocks)
-        for (std::size_t a = 0; a < 2; ++a) kinetic[a] += sum[a];
+      kinetic = sum_blocks(tally_.blocks);
       tally_.step = -1;  // used once
     } else if (cached_version_ == sim.state_version) {
       kinetic = {cache_.kinetic[0], cache_.kinetic[1], cache_.kinetic[2]};

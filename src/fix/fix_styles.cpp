@@ -2,6 +2,7 @@
 /// definition property/global. Walls are in fix_wall_gran.cpp.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.h"
@@ -45,17 +46,22 @@ constexpr std::ptrdiff_t kDriftPiece = 256;
 /// A step's second half kick and the next step's first half kick and drift on [begin, end),
 /// for a fix whose forces do not change between them: for each particle the operations of
 /// verlet_half<false> then verlet_half<true>, in their order (the same bits), with its data
-/// loaded and stored once.
-void verlet_second_then_first(Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega,
-                              const Vec3* __restrict f, const Vec3* __restrict torque,
-                              const double* __restrict inv_mass, const double* __restrict inv_inertia,
-                              const unsigned* __restrict mask, const std::uint8_t* __restrict frozen,
-                              unsigned bit, double half, double dt, std::ptrdiff_t begin,
-                              std::ptrdiff_t end) {
+/// loaded and stored once. `end_of_step(i, v)` sees each particle's velocity between the two
+/// (unless it is NoObserver). Not inlined: inlined into its caller, the __restrict of its
+/// arrays was lost (7 % more instructions in the loop, callgrind).
+struct NoObserver {};
+template <class EndOfStep>
+__attribute__((noinline)) void verlet_second_then_first(
+    Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict omega, const Vec3* __restrict f,
+    const Vec3* __restrict torque, const double* __restrict inv_mass, const double* __restrict inv_inertia,
+    const unsigned* __restrict mask, const std::uint8_t* __restrict frozen, unsigned bit, double half,
+    double dt, std::ptrdiff_t begin, std::ptrdiff_t end, EndOfStep&& end_of_step) {
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const bool active = (mask[i] & bit) != 0 && frozen[i] == 0;
     const Vec3 kick = (half * inv_mass[i]) * f[i];
     const Vec3 spin_kick = (half * inv_inertia[i]) * torque[i];
+    if constexpr (!std::is_same_v<std::decay_t<EndOfStep>, NoObserver>)
+      end_of_step(i, active ? v[i] + kick : v[i]);
     const Vec3 v_new = (v[i] + kick) + kick;
     const Vec3 omega_new = (omega[i] + spin_kick) + spin_kick;
     for (int d = 0; d < 3; ++d) {
@@ -83,25 +89,6 @@ class FixNveSphere : public Fix {
   bool initial_integrate_then(Simulation& sim, DriftFollowUp& follow_up) override {
     drift(sim, &follow_up);
     return true;
-  }
-
-  /// Adds to the tallies the kinetic energy of [begin, end) after this step's second half kick,
-  /// v + (dt/2) F/m for the group's particles that are not frozen (the other particles keep v),
-  /// with the operations of that kick and of compute energy's sums.
-  static void tally_end_of_step(const ParticleStore& p, const std::vector<KineticTally*>& tallies,
-                                unsigned bit, double half, std::ptrdiff_t begin, std::ptrdiff_t end) {
-    constexpr auto kBlock = static_cast<std::ptrdiff_t>(NeighborList::kRowAlignment);
-    for (std::ptrdiff_t i = begin; i < end; ++i) {
-      const bool active = (p.mask[i] & bit) != 0 && p.frozen[i] == 0;
-      const Vec3 v_end = active ? p.v[i] + (half * p.inv_mass[i]) * p.f[i] : p.v[i];
-      const double half_mass = 0.5 * p.mass[i];
-      for (KineticTally* tally : tallies) {
-        if (!(p.mask[i] & tally->group_bit)) continue;
-        std::array<double, 3>& block = tally->blocks[static_cast<std::size_t>(i / kBlock)];
-        block[0] += half_mass * v_end[tally->axis_x] * v_end[tally->axis_x];
-        block[1] += half_mass * v_end[tally->axis_y] * v_end[tally->axis_y];
-      }
-    }
   }
 
   void final_integrate(Simulation& sim) override {
@@ -138,13 +125,29 @@ class FixNveSphere : public Fix {
     for (KineticTally* tally : tallies)
       for (std::ptrdiff_t block = begin / kBlock; block < (end + kBlock - 1) / kBlock; ++block)
         tally->blocks[static_cast<std::size_t>(block)] = {0.0, 0.0, 0.0};
+    // The kinetic energy at the end of the step, 1/2 m u^2 along each tally's axes, with the
+    // operations of compute energy's own sums.
+    auto tally = [&](std::ptrdiff_t i, const Vec3& u) {
+      const double half_mass = 0.5 * p.mass[i];
+      for (KineticTally* t : tallies) {
+        if (!(p.mask[i] & t->group_bit)) continue;
+        std::array<double, 3>& block = t->blocks[static_cast<std::size_t>(i / kBlock)];
+        block[0] += half_mass * u[t->axis_x] * u[t->axis_x];
+        block[1] += half_mass * u[t->axis_y] * u[t->axis_y];
+      }
+    };
     sim.neighbors.for_moving(begin, end, n, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
       for (std::ptrdiff_t piece = lo; piece < hi; piece += kDriftPiece) {
         const std::ptrdiff_t piece_end = std::min(hi, piece + kDriftPiece);
-        if (!tallies.empty()) tally_end_of_step(p, tallies, bit, half, piece, piece_end);
-        verlet_second_then_first(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
-                                 p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(), bit,
-                                 half, dt, piece, piece_end);
+        auto step = [&](auto&& end_of_step) {
+          verlet_second_then_first(p.x.data(), p.v.data(), p.omega.data(), p.f.data(), p.torque.data(),
+                                   p.inv_mass.data(), p.inv_inertia.data(), p.mask.data(), p.frozen.data(),
+                                   bit, half, dt, piece, piece_end, end_of_step);
+        };
+        if (tallies.empty())
+          step(NoObserver{});
+        else
+          step(tally);
         follow_up.apply(p.x.data(), piece, piece_end);
       }
     });
