@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <unordered_map>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -24,21 +23,12 @@ void refill(std::vector<T>& v, std::size_t n, const T& value) {
   v.assign(n, value);
 }
 
-/// An unordered pair of global ids (smaller first) and its hash.
-struct PairKey {
-  ParticleStore::Id lo, hi;
-  PairKey(ParticleStore::Id a, ParticleStore::Id b) : lo(std::min(a, b)), hi(std::max(a, b)) {}
-  bool operator==(const PairKey& other) const { return lo == other.lo && hi == other.hi; }
-};
-struct PairKeyHash {
-  std::size_t operator()(const PairKey& key) const {
-    return std::hash<std::uint64_t>()(static_cast<std::uint64_t>(key.lo) * 0x9E3779B97F4A7C15ull ^
-                                      static_cast<std::uint64_t>(key.hi));
-  }
-};
-
-/// History saved across a rebuild, oriented from the particle with the smaller id.
-struct SavedHistory {
+/// The history of a touching pair kept across a rebuild: the row of its first particle (the
+/// smaller id) in the current memory order, the partner's global id, and the springs seen from
+/// the first.
+struct SavedPair {
+  std::uint32_t row;
+  ParticleStore::Id partner;
   Vec3 shear, roll;
 };
 
@@ -180,19 +170,62 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   if (n > 0xffffffffu / 2) throw ScriptError("too many particles for the neighbour list");
 
   drop_mirrors();
-  // 1. Save the history of touching pairs by global ids.
-  // The ids are those at the previous build: particles may have been deleted since.
-  std::unordered_map<PairKey, SavedHistory, PairKeyHash> saved;
-  saved.reserve(touching_count() * 2 + 1);
-  for (std::size_t p = 0; p < first.size(); ++p) {
-    if (!touching[p]) continue;
-    const ParticleStore::Id id_i = ids_at_build_[first[p]], id_j = ids_at_build_[second[p]];
-    const double sign = id_i > id_j ? -1.0 : 1.0;
-    saved[PairKey(id_i, id_j)] = {sign * shear[p], roll.empty() ? Vec3{} : sign * roll[p]};
+  // 1. The history of the touching pairs, each by the row of its first particle (the one with
+  // the smaller id) in the current memory order and its partner's global id: the new list's
+  // order, in which step 4 finds it again by one merge. The ids are those at the previous build:
+  // particles may have been moved in memory (sort_particles) or deleted since.
+  std::vector<SavedPair> saved;
+  {
+    const bool same_order = ids_at_build_.size() == n &&
+                            std::equal(ids_at_build_.begin(), ids_at_build_.end(), particles.id.begin());
+    // After a reordering, the current row of each id: from an array when the ids are dense (as
+    // create_particles and read_data make them), else by the store's lookup.
+    constexpr std::uint32_t kGone = 0xffffffffu;
+    std::vector<std::uint32_t> row_of_id;
+    if (!same_order && n > 0) {
+      const auto [lowest, highest] = std::minmax_element(particles.id.begin(), particles.id.end());
+      if (*lowest >= 0 && *highest <= static_cast<ParticleStore::Id>(4 * n + 1024)) {
+        row_of_id.assign(static_cast<std::size_t>(*highest) + 1, kGone);
+        for (std::size_t i = 0; i < n; ++i)
+          row_of_id[static_cast<std::size_t>(particles.id[i])] = static_cast<std::uint32_t>(i);
+      }
+    }
+    auto current_row = [&](ParticleStore::Id id_now, long long row_at_build) -> long long {
+      if (same_order && row_at_build >= 0) return row_at_build;
+      if (!row_of_id.empty()) {
+        if (id_now < 0 || id_now >= static_cast<ParticleStore::Id>(row_of_id.size())) return -1;
+        const std::uint32_t row = row_of_id[static_cast<std::size_t>(id_now)];
+        return row == kGone ? -1 : row;
+      }
+      return particles.local_index(id_now);
+    };
+    saved.reserve(touching_count() + restored_.size());
+    // The pair (id_i, id_j) seen from the particle with the smaller id, at its current row; a pair
+    // whose first particle is gone is dropped (one whose partner is gone matches no new pair).
+    auto keep = [&](ParticleStore::Id id_i, ParticleStore::Id id_j, long long row_i, long long row_j,
+                    const Vec3& shear_from_i, const Vec3& roll_from_i) {
+      const bool flip = id_i > id_j;
+      const long long row = flip ? current_row(id_j, row_j) : current_row(id_i, row_i);
+      if (row < 0) return;
+      const double sign = flip ? -1.0 : 1.0;
+      saved.push_back(
+          {static_cast<std::uint32_t>(row), flip ? id_i : id_j, sign * shear_from_i, sign * roll_from_i});
+    };
+    for (std::size_t p = 0; p < first.size(); ++p)
+      if (touching[p])
+        keep(ids_at_build_[first[p]], ids_at_build_[second[p]], first[p], second[p], shear[p],
+             roll.empty() ? Vec3{} : roll[p]);
+    // History restored from a restart file (by ids only): after the list's, so that it wins.
+    for (const SavedContact& contact : restored_)
+      keep(contact.first, contact.second, -1, -1, contact.shear, contact.roll);
+    restored_.clear();
+    // A restored contact stays after one of the list's with the same ids (stable).
+    auto before = [](const SavedPair& a, const SavedPair& b) {
+      return a.row != b.row ? a.row < b.row : a.partner < b.partner;
+    };
+    if (!std::is_sorted(saved.begin(), saved.end(), before))
+      std::stable_sort(saved.begin(), saved.end(), before);
   }
-  for (const SavedContact& contact : restored_)
-    saved[PairKey(contact.first, contact.second)] = {contact.shear, contact.roll};
-  restored_.clear();
 
   set_contact_inverse_mass(particles);
   // The runs of particles that are not frozen, for the integrator.
@@ -252,86 +285,150 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
       bin_particles[fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
   }
 
-  // Stencil offsets per dimension, without repeats when a periodic direction has < 3 bins.
-  std::array<std::vector<int>, 3> offsets;
-  for (int d = 0; d < 3; ++d) {
-    if (bins[d] == 1)
-      offsets[d] = {0};
-    else if (bins[d] == 2 && domain.periodic[d])
-      offsets[d] = {0, 1};
-    else
-      offsets[d] = {-1, 0, 1};
-  }
-
   // 3. Pairs (id_i < id_j) closer than r_i + r_j + skin. Frozen-frozen pairs never interact.
-  first.clear();
-  second.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& xi = particles.x[i];
-    const int b0[3] = {bin_coordinate(xi, 0), bin_coordinate(xi, 1), bin_coordinate(xi, 2)};
-    for (int oz : offsets[2]) {
-      int bz = b0[2] + oz;
-      if (domain.periodic[2])
-        bz = (bz + bins[2]) % bins[2];
-      else if (bz < 0 || bz >= bins[2])
-        continue;
-      for (int oy : offsets[1]) {
-        int by = b0[1] + oy;
-        if (domain.periodic[1])
-          by = (by + bins[1]) % bins[1];
-        else if (by < 0 || by >= bins[1])
+  // The cells a cell reaches along each axis (itself and its neighbours, wrapped across a
+  // periodic direction, each once when that direction has fewer than 3 cells). Along x, whose
+  // cells are consecutive in the bin order, they are one or two runs of consecutive cells, whose
+  // particles are then one run of bin_particles each.
+  struct AxisReach {
+    std::array<int, 3> cell{};
+    int count = 0;
+  };
+  std::array<std::vector<AxisReach>, 3> reach;
+  for (int d = 0; d < 3; ++d) {
+    reach[d].resize(static_cast<std::size_t>(bins[d]));
+    for (int c = 0; c < bins[d]; ++c) {
+      std::array<int, 3> cells{};
+      int count = 0;
+      for (int offset = -1; offset <= 1; ++offset) {
+        int b = c + offset;
+        if (domain.periodic[d])
+          b = (b + bins[d]) % bins[d];
+        else if (b < 0 || b >= bins[d])
           continue;
-        for (int ox : offsets[0]) {
-          int bx = b0[0] + ox;
-          if (domain.periodic[0])
-            bx = (bx + bins[0]) % bins[0];
-          else if (bx < 0 || bx >= bins[0])
-            continue;
-          const std::size_t b = (static_cast<std::size_t>(bz) * bins[1] + by) * bins[0] + bx;
-          for (std::uint32_t k = bin_start[b]; k < bin_start[b + 1]; ++k) {
-            const std::uint32_t j = bin_particles[k];
-            if (particles.id[j] <= particles.id[i]) continue;  // each pair once: first = smaller id
-            if (particles.frozen[i] && particles.frozen[j]) continue;
-            const double reach = particles.radius[i] + particles.radius[j] + skin;
-            if (norm2(domain.minimum_image(xi - particles.x[j])) < reach * reach) {
-              first.push_back(static_cast<std::uint32_t>(i));
-              second.push_back(j);
-            }
+        if (std::find(cells.begin(), cells.begin() + count, b) == cells.begin() + count) cells[count++] = b;
+      }
+      for (int k = 1; k < count; ++k)  // at most three: insertion
+        for (int m = k; m > 0 && cells[m - 1] > cells[m]; --m) std::swap(cells[m - 1], cells[m]);
+      reach[d][static_cast<std::size_t>(c)] = {cells, count};
+    }
+  }
+  // Along x, runs [first, last] of consecutive cells.
+  struct CellRuns {
+    std::array<std::pair<int, int>, 3> run{};
+    int count = 0;
+  };
+  std::vector<CellRuns> x_runs(static_cast<std::size_t>(bins[0]));
+  for (std::size_t c = 0; c < x_runs.size(); ++c) {
+    const AxisReach& r = reach[0][c];
+    CellRuns& runs = x_runs[c];
+    for (int k = 0; k < r.count; ++k) {
+      if (runs.count > 0 && runs.run[static_cast<std::size_t>(runs.count - 1)].second + 1 == r.cell[k])
+        runs.run[static_cast<std::size_t>(runs.count - 1)].second = r.cell[k];
+      else
+        runs.run[static_cast<std::size_t>(runs.count++)] = {r.cell[k], r.cell[k]};
+    }
+  }
+  // The pairs of particles [begin, end) in row order (by first particle, each row by the partner's
+  // global id), appended to `pair_first` and `pair_second`.
+  const MinimumImage image = domain.image();
+  const Vec3* const x = particles.x.data();
+  const double* const radius = particles.radius.data();
+  const ParticleStore::Id* const id = particles.id.data();
+  const std::uint8_t* const frozen = particles.frozen.data();
+  auto find_pairs = [&](std::size_t begin, std::size_t end, std::vector<std::uint32_t>& pair_first,
+                        std::vector<std::uint32_t>& pair_second) {
+    std::vector<std::uint32_t> row;  // the partners of one particle, found without a branch
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 xi = x[i];
+      const ParticleStore::Id id_i = id[i];
+      const std::uint8_t frozen_i = frozen[i];
+      const double radius_i = radius[i];
+      const std::size_t cell = particle_bin[i];
+      const std::size_t cx = cell % static_cast<std::size_t>(bins[0]);
+      const std::size_t cy = cell / static_cast<std::size_t>(bins[0]) % static_cast<std::size_t>(bins[1]);
+      const std::size_t cz = cell / (static_cast<std::size_t>(bins[0]) * static_cast<std::size_t>(bins[1]));
+      const AxisReach& along_z = reach[2][cz];
+      const AxisReach& along_y = reach[1][cy];
+      const CellRuns& along_x = x_runs[cx];
+      // The runs of bin_particles in reach, and their length (a bound on the partners).
+      std::array<std::pair<std::uint32_t, std::uint32_t>, 27> runs;
+      std::size_t run_count = 0, candidates = 0;
+      for (int a = 0; a < along_z.count; ++a)
+        for (int b = 0; b < along_y.count; ++b) {
+          const std::size_t cells_row =
+              (static_cast<std::size_t>(along_z.cell[a]) * bins[1] + along_y.cell[b]) * bins[0];
+          for (int r = 0; r < along_x.count; ++r) {
+            const auto [lo, hi] = along_x.run[static_cast<std::size_t>(r)];
+            const std::uint32_t from = bin_start[cells_row + lo], to = bin_start[cells_row + hi + 1];
+            runs[run_count++] = {from, to};
+            candidates += to - from;
           }
         }
-      }
+      if (row.size() < candidates) row.resize(candidates);
+      // Each candidate is written and kept when it pairs (a coin toss a branch would lose):
+      // each pair once, first = the smaller id; frozen-frozen pairs never interact.
+      std::size_t found = 0;
+      for (std::size_t r = 0; r < run_count; ++r)
+        for (std::uint32_t k = runs[r].first; k < runs[r].second; ++k) {
+          const std::uint32_t j = bin_particles[k];
+          const double contact = radius_i + radius[j] + skin;
+          const bool pairs =
+              (id[j] > id_i) & ((frozen_i & frozen[j]) == 0) & (norm2(image(xi - x[j])) < contact * contact);
+          row[found] = j;
+          found += pairs ? 1 : 0;
+        }
+      // Within one row, pairs by the partner's global id.
+      std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(found),
+                [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+      pair_second.insert(pair_second.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(found));
+      pair_first.resize(pair_second.size(), static_cast<std::uint32_t>(i));
     }
-  }
-  // Within one row, order pairs by the partner's global id.
-  {
-    std::size_t start = 0;
-    while (start < first.size()) {
-      std::size_t end = start;
-      while (end < first.size() && first[end] == first[start]) ++end;
-      std::sort(second.begin() + static_cast<std::ptrdiff_t>(start),
-                second.begin() + static_cast<std::ptrdiff_t>(end),
-                [&](std::uint32_t a, std::uint32_t b) { return particles.id[a] < particles.id[b]; });
-      start = end;
-    }
+  };
+  // On several threads, each finds the pairs of an equal slab of particles (the rows of the pair
+  // loop, whose particles are in each thread's cache, would balance worse: the cost of a particle
+  // varies with the packing around it; chunks handed out in turn cost more in cache lines passed
+  // between the cores than they gain), and the slabs' pairs, in slab order, are the list one
+  // thread finds: the same for any number of threads.
+  const int team = team_threads(static_cast<std::ptrdiff_t>(n), kParallelMinimum);
+  first.clear();
+  second.clear();
+  std::vector<std::vector<std::uint32_t>> slab_first(static_cast<std::size_t>(team - 1)),
+      slab_second(static_cast<std::size_t>(team - 1));
+  ThreadTeam::instance().run(team, [&](const TeamMember& member) {
+    const auto [begin, end] = member.slab(static_cast<std::ptrdiff_t>(n));
+    const auto t = static_cast<std::size_t>(member.thread());
+    find_pairs(static_cast<std::size_t>(begin), static_cast<std::size_t>(end),
+               t == 0 ? first : slab_first[t - 1], t == 0 ? second : slab_second[t - 1]);
+  });
+  for (std::size_t t = 0; t + 1 < static_cast<std::size_t>(team); ++t) {
+    first.insert(first.end(), slab_first[t].begin(), slab_first[t].end());
+    second.insert(second.end(), slab_second[t].begin(), slab_second[t].end());
   }
 
-  // 4. Restore history by global ids.
+  // 4. The saved history back on the pairs that kept touching (by row and partner id).
   const std::size_t pairs = first.size();
   refill(touching, pairs, std::uint8_t{0});
   refill(shear, pairs, Vec3{});
   refill(roll, rolling ? pairs : 0, Vec3{});
   refill(pair_result, pairs, PairResult{});
   refill(pair_rolling, rolling ? pairs : 0, Vec3{});
-  if (!saved.empty()) {
-    for (std::size_t p = 0; p < pairs; ++p) {
-      const auto idi = particles.id[first[p]], idj = particles.id[second[p]];
-      const auto it = saved.find(PairKey(idi, idj));
-      if (it == saved.end()) continue;
-      const double sign = idi > idj ? -1.0 : 1.0;
-      shear[p] = sign * it->second.shear;
-      if (rolling) roll[p] = sign * it->second.roll;
-      touching[p] = 1;
-    }
+  // Pairs and saved history both run by row, then partner id: one merge. Of several entries
+  // for one pair, the last (a restored contact) counts.
+  for (std::size_t p = 0, next = 0; p < pairs && next < saved.size(); ++p) {
+    const std::uint32_t row = first[p];
+    const ParticleStore::Id partner = particles.id[second[p]];
+    while (next < saved.size() &&
+           (saved[next].row < row || (saved[next].row == row && saved[next].partner < partner)))
+      ++next;
+    std::size_t match = next;
+    while (match < saved.size() && saved[match].row == row && saved[match].partner == partner) ++match;
+    if (match == next) continue;
+    const SavedPair& history = saved[match - 1];
+    shear[p] = history.shear;
+    if (rolling) roll[p] = history.roll;
+    touching[p] = 1;
+    next = match;
   }
 
   // 5. Rows (the pairs of each first particle) and incidence lists (the pairs where a particle

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <limits>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "neighbor/neighbor_list.h"
@@ -70,6 +73,137 @@ TEST(NeighborList, HistoryFollowsIdsThroughReorderingAndDeletion) {
   EXPECT_EQ(list.touching[0], 1);
   EXPECT_EQ(list.shear[0].x, 1e-6);
   EXPECT_EQ(list.shear[0].y, 2e-6);
+}
+
+/// A random polydisperse cloud of `count` spheres (radius 0.3 to 0.5) in `domain`, ids in random
+/// order from `first_id`, one in five frozen, put in spatial order as a run would.
+ParticleStore random_cloud(const Domain& domain, int count, ParticleStore::Id first_id, std::uint64_t seed) {
+  std::uint64_t state = seed;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  std::vector<ParticleStore::Id> ids(static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k)
+    ids[static_cast<std::size_t>(k)] = first_id + 3 * k;  // dense from 1 (within 4 n)
+  for (int k = count - 1; k > 0; --k)
+    std::swap(ids[static_cast<std::size_t>(k)], ids[static_cast<std::size_t>(uniform() * (k + 1))]);
+  ParticleStore p;
+  for (int k = 0; k < count; ++k) {
+    Vec3 x;
+    for (int d = 0; d < 3; ++d) x[d] = domain.lo[d] + domain.length(d) * uniform();
+    p.add(ids[static_cast<std::size_t>(k)], 1, 2.0 * (0.3 + 0.2 * uniform()), 1000.0, x);
+  }
+  for (std::size_t k = 0; k < p.size(); k += 5) p.frozen[k] = 1;
+  p.permute(spatial_order(p, domain, 1.2));
+  return p;
+}
+
+/// Every pair by brute force, in the list's order: by first particle (the smaller id) in
+/// memory order, then by the partner's id; frozen pairs left out.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const ParticleStore& p,
+                                                                       const Domain& domain, double skin) {
+  std::vector<std::tuple<std::uint32_t, ParticleStore::Id, std::uint32_t>> found;
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j = 0; j < p.size(); ++j) {
+      if (p.id[j] <= p.id[i] || (p.frozen[i] && p.frozen[j])) continue;
+      const double reach = p.radius[i] + p.radius[j] + skin;
+      if (norm2(domain.minimum_image(p.x[i] - p.x[j])) < reach * reach) found.emplace_back(i, p.id[j], j);
+    }
+  std::sort(found.begin(), found.end());
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (const auto& [i, id_j, j] : found) pairs.emplace_back(i, j);
+  return pairs;
+}
+
+// The binned search finds the pairs brute force finds, in the same order, on one and two
+// threads (above kParallelMinimum particles), in boxes periodic along none, one or all axes,
+// with periodic axes of two cells and a fixed axis of one.
+TEST(NeighborList, BinnedSearchFindsTheBruteForcePairsOnAnyThreadCount) {
+  struct Case {
+    Vec3 hi;
+    std::array<bool, 3> periodic;
+  };
+  const double skin = 0.1;  // cutoff 1.1: a periodic length of 2.5 is two cells, 0.9 one
+  const std::vector<Case> cases = {{{16.0, 12.0, 8.0}, {false, false, false}},
+                                   {{16.0, 12.0, 2.5}, {false, false, true}},
+                                   {{2.5, 30.0, 0.9}, {true, false, false}},
+                                   {{12.0, 9.0, 9.0}, {true, true, true}}};
+  const int before = omp_get_max_threads();
+  for (const Case& c : cases) {
+    Domain domain = box(false);
+    domain.hi = c.hi;
+    domain.periodic = c.periodic;
+    const ParticleStore p = random_cloud(domain, 2600, 1, 99);
+    const auto expected = brute_force_pairs(p, domain, skin);
+    ASSERT_GT(expected.size(), 1000u);
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      NeighborList list;
+      list.build(p, domain, skin);
+      ASSERT_EQ(list.pair_count(), expected.size()) << "threads " << threads << ", box " << c.hi.x;
+      for (std::size_t q = 0; q < expected.size(); ++q) {
+        ASSERT_EQ(list.first[q], expected[q].first) << "pair " << q << ", threads " << threads;
+        ASSERT_EQ(list.second[q], expected[q].second) << "pair " << q << ", threads " << threads;
+      }
+    }
+  }
+  omp_set_num_threads(before);
+}
+
+// The history of touching pairs follows their ids through a reordering in memory and a deletion,
+// with dense ids (found by an array) and with sparse ones (by the store's lookup); a restored
+// contact replaces the list's history of the same pair.
+TEST(NeighborList, HistoryFollowsTheIdsThroughASortDenseOrSparse) {
+  Domain domain = box(false);
+  domain.hi = {12.0, 9.0, 9.0};
+  domain.periodic = {true, false, true};
+  for (const ParticleStore::Id first_id : {ParticleStore::Id{1}, ParticleStore::Id{1'000'000'007}}) {
+    ParticleStore p = random_cloud(domain, 600, first_id, 5);
+    NeighborList list;
+    list.build(p, domain, 0.1);
+    ASSERT_GT(list.pair_count(), 100u);
+    // Every third pair touches, with a history that names it.
+    auto history = [](ParticleStore::Id a, ParticleStore::Id b) {
+      return Vec3{1e-9 * static_cast<double>(a % 1000), 1e-9 * static_cast<double>(b % 1000), -1e-6};
+    };
+    std::set<std::pair<ParticleStore::Id, ParticleStore::Id>> touched;
+    for (std::size_t q = 0; q < list.pair_count(); q += 3) {
+      list.touching[q] = 1;
+      list.shear[q] = history(p.id[list.first[q]], p.id[list.second[q]]);
+      touched.emplace(p.id[list.first[q]], p.id[list.second[q]]);
+    }
+    // A restored contact for the first touching pair, with another history.
+    const ParticleStore::Id restored_first = p.id[list.first[0]], restored_second = p.id[list.second[0]];
+    list.restore_contacts({{restored_first, restored_second, Vec3{7.0, 8.0, 9.0}, Vec3{}}});
+    // Reverse the memory order and delete one particle of a touching pair.
+    std::vector<std::uint32_t> reverse(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k) reverse[k] = static_cast<std::uint32_t>(p.size() - 1 - k);
+    const ParticleStore::Id doomed_id = p.id[list.second[3]];
+    p.permute(reverse);
+    std::vector<bool> doomed(p.size(), false);
+    doomed[static_cast<std::size_t>(p.local_index(doomed_id))] = true;
+    p.remove_if(doomed);
+    std::size_t expected_kept = 0;
+    for (const auto& [a, b] : touched) expected_kept += a != doomed_id && b != doomed_id ? 1 : 0;
+    ASSERT_LT(expected_kept, touched.size());
+    list.build(p, domain, 0.1);
+    std::size_t kept = 0;
+    for (std::size_t q = 0; q < list.pair_count(); ++q) {
+      const ParticleStore::Id a = p.id[list.first[q]], b = p.id[list.second[q]];
+      if (!list.touching[q]) {
+        EXPECT_EQ(list.shear[q].z, 0.0);
+        continue;
+      }
+      ++kept;
+      EXPECT_EQ(touched.count({a, b}), 1u) << "ids " << a << ", " << b;
+      const Vec3 expected = a == restored_first && b == restored_second ? Vec3{7.0, 8.0, 9.0} : history(a, b);
+      EXPECT_EQ(list.shear[q].x, expected.x) << "ids " << a << ", " << b;
+      EXPECT_EQ(list.shear[q].y, expected.y) << "ids " << a << ", " << b;
+      EXPECT_EQ(list.shear[q].z, expected.z) << "ids " << a << ", " << b;
+    }
+    EXPECT_EQ(kept, expected_kept) << "first id " << first_id;
+  }
 }
 
 // Mirror pairs: a pair whose particles are in two threads' rows is copied once, for its second
