@@ -84,8 +84,8 @@ ParticleStore random_cloud(const Domain& domain, int count, ParticleStore::Id fi
     return static_cast<double>(state >> 11) / 9007199254740992.0;
   };
   std::vector<ParticleStore::Id> ids(static_cast<std::size_t>(count));
-  for (int k = 0; k < count; ++k)
-    ids[static_cast<std::size_t>(k)] = first_id + 3 * k;  // dense from 1 (within 4 n)
+  // Three apart: from 1 they are dense (below 4 n: NeighborList::build finds rows by an array).
+  for (int k = 0; k < count; ++k) ids[static_cast<std::size_t>(k)] = first_id + 3 * k;
   for (int k = count - 1; k > 0; --k)
     std::swap(ids[static_cast<std::size_t>(k)], ids[static_cast<std::size_t>(uniform() * (k + 1))]);
   ParticleStore p;
