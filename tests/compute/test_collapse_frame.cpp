@@ -1,7 +1,6 @@
 // The geometry shared by the collapse computes: sphere-slab volumes, the stoppage test on a
 // synthetic front history, and the main cluster.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include "compute/collapse_frame.h"
 #include "core/simulation.h"
 #include "support/script_runner.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -162,7 +162,6 @@ TEST(CollapseFrame, MainClusterMatchesBruteForceInPeriodicBoxes) {
 // that the first and the last slab are neighbours) and z: the same cluster as brute force and
 // as one thread.
 TEST(CollapseFrame, MainClusterOnTwoThreadsMatchesBruteForce) {
-  const int before = omp_get_max_threads();
   // A box 6 mm deep (three or four cell layers) and one 2.5 mm deep (one layer in z).
   for (const std::string box : {"0 0.05 0 0.04 0 0.006", "0 0.08 0 0.04 0 0.0025"}) {
     testing::ScriptRunner runner;
@@ -176,7 +175,7 @@ TEST(CollapseFrame, MainClusterOnTwoThreadsMatchesBruteForce) {
       EXPECT_GT(count, 1) << box << ", gap " << gap;
       EXPECT_LT(count, 2600) << box << ", gap " << gap;
       for (const int threads : {1, 2}) {
-        omp_set_num_threads(threads);
+        const testing::ThreadCount thread_count(threads);
         EXPECT_EQ(main_cluster(sim, 1u, gap), slow)
             << box << ", gap " << gap << ", " << threads << " thread(s)";
       }
@@ -194,10 +193,9 @@ TEST(CollapseFrame, MainClusterOnTwoThreadsMatchesBruteForce) {
   const std::vector<std::uint8_t> joined = brute_force_cluster(banded, 4e-4);
   EXPECT_GT(std::count(joined.begin(), joined.end(), std::uint8_t{1}), 2000);
   for (const int threads : {1, 2}) {
-    omp_set_num_threads(threads);
+    const testing::ThreadCount thread_count(threads);
     EXPECT_EQ(main_cluster(banded, 1u, 4e-4), joined) << threads << " thread(s)";
   }
-  omp_set_num_threads(before);
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 // eps_y and the peak in closed form), and eps_x of a particle moving at constant speed.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -11,6 +10,7 @@
 #include "core/simulation.h"
 #include "support/dem_fixture.h"
 #include "support/script_runner.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -31,9 +31,8 @@ double value(ScriptRunner& runner, const std::string& expression) {
 // split between them in blocks): the same bits, and the kinetic energy of the hand sum.
 TEST(ComputeEnergy, TwoThreadsGiveTheBitsOfOne) {
   std::vector<std::vector<double>> results;
-  const int before = omp_get_max_threads();
   for (const int threads : {1, 2}) {
-    omp_set_num_threads(threads);
+    const testing::ThreadCount thread_count(threads);
     ScriptRunner runner;
     runner.run(testing::two_thread_pile_script() +
                "fix move all nve/sphere\ncompute e all energy\nunfix front\nrun 400\n");
@@ -45,7 +44,6 @@ TEST(ComputeEnergy, TwoThreadsGiveTheBitsOfOne) {
     results.push_back({value(runner, "c_e[ekxp]"), value(runner, "c_e[ekyp]"), value(runner, "c_e[epsx]"),
                        value(runner, "c_e[epsy]"), value(runner, "c_e[ekxp_max]"), value(runner, "c_e[ed]")});
   }
-  omp_set_num_threads(before);
   EXPECT_EQ(results[0], results[1]);
 }
 

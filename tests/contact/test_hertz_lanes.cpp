@@ -5,15 +5,16 @@
 // (compute) and setting them (compute_from_zero, the run loop's form); and the loop's fused
 // gravity gives the bits of fix gravity run after it.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "contact/pair_granular.h"
 #include "fix/fix.h"
 #include "support/dem_fixture.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -69,15 +70,15 @@ std::size_t compare_with_reference(const std::string& materials, bool uniform) {
       const Vec3 start = lanes == 2 ? Vec3{1e9, -3.0, 0.5} : Vec3{};
       std::fill(sim.particles.f.begin(), sim.particles.f.end(), start);
       std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), start);
-      const int before = omp_get_max_threads();
-      omp_set_num_threads(threads);
-      if (lanes == 2)
-        sim.pair->compute_from_zero(sim);
-      else if (lanes == 1)
-        sim.pair->compute(sim);
-      else
-        sim.pair->compute_reference(sim);
-      omp_set_num_threads(before);
+      {
+        const testing::ThreadCount thread_count(threads);
+        if (lanes == 2)
+          sim.pair->compute_from_zero(sim);
+        else if (lanes == 1)
+          sim.pair->compute(sim);
+        else
+          sim.pair->compute_reference(sim);
+      }
       // The list's pairs; on two threads each mirror pair (the copy of a pair across the
       // threads' border, evaluated by its second particle's thread) ends with its original's bits.
       const NeighborList& list = sim.neighbors;
@@ -92,7 +93,9 @@ std::size_t compare_with_reference(const std::string& materials, bool uniform) {
           EXPECT_EQ(list.touching[m], list.touching[p]);
         }
       }
-      if (lanes > 0 && threads == 2) EXPECT_GT(mirrors, 20u);
+      if (lanes > 0 && threads == 2) {
+        EXPECT_GT(mirrors, 20u);
+      }
       const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
       return std::vector<std::vector<Vec3>>{
           sim.particles.f, sim.particles.torque,
@@ -166,8 +169,7 @@ TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
       collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
   Simulation& sim = runner.interpreter().simulation();
   NeighborList& list = sim.neighbors;
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(2);
+  std::optional<testing::ThreadCount> two_threads(std::in_place, 2);
   // The split is worked out again every kSplitInterval evaluations: enough of them that the
   // last used these speeds (the speeds learnt in between are set back each time).
   auto evaluate_at_speeds = [&](const std::vector<double>& speeds) {
@@ -184,7 +186,7 @@ TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
   EXPECT_NE(list.thread_speed, (std::vector<double>{1.0, 3.0}));
   const std::size_t fast_second = list.row_split[1];
   evaluate_at_speeds({1.0, 1.0});
-  omp_set_num_threads(before);
+  two_threads.reset();
   const auto n = static_cast<std::ptrdiff_t>(sim.particles.size());
   ASSERT_EQ(list.row_split.size(), 3u);
   EXPECT_EQ(list.row_split[0], 0u);
@@ -230,15 +232,15 @@ TEST(HertzLanes, FusedGravityGivesTheBitsOfTheGravityFixAfterThePairLoop) {
     sim.neighbors.touching = touching;
     sim.neighbors.shear = shear;
     std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{7.0, 7.0, 7.0});
-    const int before = omp_get_max_threads();
-    omp_set_num_threads(threads);
-    if (fused) {
-      EXPECT_TRUE(sim.pair->compute_from_zero(sim, &body));
-    } else {
-      EXPECT_FALSE(sim.pair->compute_from_zero(sim));
-      lifted->post_force(sim);
+    {
+      const testing::ThreadCount thread_count(threads);
+      if (fused) {
+        EXPECT_TRUE(sim.pair->compute_from_zero(sim, &body));
+      } else {
+        EXPECT_FALSE(sim.pair->compute_from_zero(sim));
+        lifted->post_force(sim);
+      }
     }
-    omp_set_num_threads(before);
     return sim.particles.f;
   };
   const std::vector<Vec3> pair_only = [&] {

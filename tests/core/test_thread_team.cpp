@@ -1,26 +1,16 @@
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <numeric>
 #include <stdexcept>
 #include <vector>
 
 #include "core/thread_team.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
 
-/// Sets the thread count for one test and restores it.
-class ThreadCount {
- public:
-  explicit ThreadCount(int threads) : before_(omp_get_max_threads()) { omp_set_num_threads(threads); }
-  ~ThreadCount() { omp_set_num_threads(before_); }
-  ThreadCount(const ThreadCount&) = delete;
-  ThreadCount& operator=(const ThreadCount&) = delete;
-
- private:
-  int before_;
-};
+using testing::ThreadCount;
 
 class ThreadTeamTest : public ::testing::TestWithParam<int> {};
 

@@ -3,7 +3,6 @@
 // not depend on the thread count, the fluid kinetic energy in compute energy, and each error.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include "fix/fix.h"
 #include "support/files.h"
 #include "support/script_runner.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -143,11 +143,11 @@ TEST(FixFluidCouple, RestartAndThreadCountGiveTheSameBits) {
                 "\nfix g all gravity 9.81 vector 0 0 -1\ntimestep 1e-5\nthermo 0\n" + kCloudDefinitions +
                 "run 1500\n");
   EXPECT_TRUE(final_state(whole) == final_state(continued));
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(1);
   ScriptRunner single;
-  single.run(kTank + kCloud + "run 3000\n");
-  omp_set_num_threads(before);
+  {
+    const testing::ThreadCount thread_count(1);
+    single.run(kTank + kCloud + "run 3000\n");
+  }
   EXPECT_TRUE(final_state(whole) == final_state(single));
   // The cloud fell: the run did something.
   EXPECT_LT(value_of(whole, "xcm(all,z)"), 0.015);

@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <limits>
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "neighbor/neighbor_list.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -129,7 +129,6 @@ TEST(NeighborList, BinnedSearchFindsTheBruteForcePairsOnAnyThreadCount) {
                                    {{16.0, 12.0, 2.5}, {false, false, true}},
                                    {{2.5, 30.0, 0.9}, {true, false, false}},
                                    {{12.0, 9.0, 9.0}, {true, true, true}}};
-  const int before = omp_get_max_threads();
   for (const Case& c : cases) {
     Domain domain = box(false);
     domain.hi = c.hi;
@@ -138,7 +137,7 @@ TEST(NeighborList, BinnedSearchFindsTheBruteForcePairsOnAnyThreadCount) {
     const auto expected = brute_force_pairs(p, domain, skin);
     ASSERT_GT(expected.size(), 1000u);
     for (int threads : {1, 2}) {
-      omp_set_num_threads(threads);
+      const testing::ThreadCount thread_count(threads);
       NeighborList list;
       list.build(p, domain, skin);
       ASSERT_EQ(list.pair_count(), expected.size()) << "threads " << threads << ", box " << c.hi.x;
@@ -148,7 +147,6 @@ TEST(NeighborList, BinnedSearchFindsTheBruteForcePairsOnAnyThreadCount) {
       }
     }
   }
-  omp_set_num_threads(before);
 }
 
 // The history of touching pairs follows their ids through a reordering in memory and a deletion,

@@ -4,7 +4,6 @@
 // threads: positions, velocities, spins, forces, and the totals of fix freeze (which is the
 // base's total contact force) and fix wall/gran.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <atomic>
 #include <cstring>
@@ -15,6 +14,7 @@
 #include "core/simulation.h"
 #include "fix/fix.h"
 #include "support/dem_fixture.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -49,8 +49,7 @@ struct RunResult {
 
 RunResult run_pile(int threads, bool per_particle) {
   testing::ScriptRunner runner;
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const testing::ThreadCount thread_count(threads);
   runner.run(testing::two_thread_pile_script() +
              "region top block INF INF 0.012 INF INF INF\ngroup top region top\n"
              "fix drag top viscous 1e-5\nfix move all nve/sphere\nrun 200\n");
@@ -59,7 +58,6 @@ RunResult run_pile(int threads, bool per_particle) {
   CountingFix* counter = counting.get();
   sim.fixes.push_back(std::move(counting));
   runner.run("run 300\n");
-  omp_set_num_threads(before);
   RunResult result{sim.particles.x, sim.particles.v, sim.particles.omega, sim.particles.f};
   for (auto& fix : sim.fixes) {
     if (fix->id() == "glue") result.freeze_force = fix->scalar(sim).value_or(-1.0);

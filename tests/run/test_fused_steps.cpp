@@ -5,7 +5,6 @@
 // other, on one and on two threads, and whatever reads the state must see it at the end of its
 // step.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <atomic>
@@ -19,6 +18,7 @@
 #include "fix/fix.h"
 #include "support/dem_fixture.h"
 #include "support/files.h"
+#include "support/thread_count.h"
 
 namespace talus {
 namespace {
@@ -124,8 +124,7 @@ std::string thermo_lines(const std::string& output) {
 /// every 13; with `unfused`, a second recorder that does not act per particle, so that no two
 /// steps are fused.
 PileRun run_nve(int threads, bool unfused) {
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const testing::ThreadCount thread_count(threads);
   testing::ScriptRunner runner;
   runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
   Simulation& sim = runner.interpreter().simulation();
@@ -138,7 +137,6 @@ PileRun run_nve(int threads, bool unfused) {
       "thermo_style custom step ke erot\nthermo 11\n"
       "dump d all custom 13 " +
       (dir / "pile.dump").string() + " id x y z vx vy vz\ndump_modify d precision 17\nrun 300\nundump d\n");
-  omp_set_num_threads(before);
   std::string dump = testing::slurp(dir / "pile.dump");
   std::filesystem::remove_all(dir);
   return {recording->steps,    recording->states,    sim.particles.x, sim.particles.v,
@@ -174,8 +172,7 @@ struct CountedRun {
 /// 20 steps of the counting integrator, a recording every 5 steps (with `unfused`, also one at
 /// every step that does not act per particle).
 CountedRun run_counted(int threads, bool unfused) {
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const testing::ThreadCount thread_count(threads);
   testing::ScriptRunner runner;
   runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
   Simulation& sim = runner.interpreter().simulation();
@@ -188,7 +185,6 @@ CountedRun run_counted(int threads, bool unfused) {
   sim.fixes.push_back(std::move(recorder));
   if (unfused) sim.fixes.push_back(std::make_unique<RecordingFix>(1, false));
   runner.run("run 20\n");
-  omp_set_num_threads(before);
   return {counting->initial_calls.load(),
           counting->fused_calls.load(),
           counting->fused_rows.load(),
@@ -220,14 +216,12 @@ TEST(FusedSteps, StepsAreFusedOnlyWhereNothingReadsTheStateBetweenThem) {
 /// 300 steps of nve/sphere with compute energy (which samples at every step); with `unfused`, a
 /// fix that keeps the run from fusing steps. The energy's values and the final state.
 std::vector<double> run_with_energy(int threads, bool unfused, std::vector<Vec3>& x) {
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(threads);
+  const testing::ThreadCount thread_count(threads);
   testing::ScriptRunner runner;
   runner.run(testing::two_thread_pile_script() + "fix move all nve/sphere\nrun 100\n");
   Simulation& sim = runner.interpreter().simulation();
   if (unfused) sim.fixes.push_back(std::make_unique<RecordingFix>(1, false));
   runner.run("compute e all energy\nunfix front\nrun 300\n");
-  omp_set_num_threads(before);
   x = sim.particles.x;
   std::vector<double> values;
   for (const char* name : {"epsx", "epsy", "ekxp_max", "ekyp_max", "ekxp_tmax", "ekyp_tmax", "ekp", "ed"})
