@@ -78,6 +78,12 @@ void compute_pairs(Simulation& sim, const PairGranular& pair) {
   ParticleStore& P = sim.particles;
   NeighborList& list = sim.neighbors;
   list.drop_mirrors();  // only the Hertz loop uses them
+  // Zero for every pair at the first evaluation after a build (or after the Hertz loop, which
+  // empties it); from then on each pair's entry is zero whenever it is not in contact.
+  if (list.pair_result.size() != list.pair_count() || list.pair_result_build != list.builds()) {
+    list.pair_result.assign(list.pair_count(), PairResult{});
+    list.pair_result_build = list.builds();
+  }
   const Domain& domain = sim.domain;
   const double dt = sim.dt;
   const double v_char = pair.settings().characteristic_velocity;
@@ -313,11 +319,15 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
 /// barrier; each thread owns a contiguous range of rows (pairs by first particle) and
 ///   1. finds which of its pairs and of its mirror pairs (NeighborList::make_mirrors: the pairs
 ///      of other threads' rows whose second particle is in its rows) touch (a branch-free
-///      compaction into its list of contacts; contacts that just opened have their history and
-///      results cleared) and evaluates its contacts in blocks of eight, each pair keeping its
-///      force, lever and updated history;
+///      compaction into its list of contacts; contacts that just opened have their history
+///      cleared) and evaluates its contacts in blocks of eight, each pair keeping its
+///      updated history, and its force and lever going to the thread's list of results, in
+///      contact order (ContactScratch::result; NeighborList::contact_slot finds them by pair);
 ///   2. sums, per particle of its rows, the pairs where the particle is first, then those where
 ///      it is second (incidence list, with the mirrors in place of other threads' pairs).
+/// Results kept by contact rather than by pair: a step touches 48 bytes for each contact
+/// instead of each pair (3.6 pairs a contact in the benchmark collapse), and each thread's
+/// working set fits its core's 1 MB L2 better.
 /// 1/m as the contacts see it (0 for a frozen particle) is set at each build
 /// (NeighborList::contact_inverse_mass), not each step: a value written again, even the same,
 /// takes the cache line from the other cores that read it.
@@ -348,6 +358,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
   const int team = team_threads(n, kParallelMinimum);
   // Set at each build; here only when the list has not been built for these particles.
   if (list.contact_inverse_mass.size() != P.size()) list.set_contact_inverse_mass(P);
+  // After the general loop (which keeps its results by pair and no slots): the slots of the pairs
+  // not in contact are set to 0 again, and the results by pair are let go (that loop zeroes
+  // them when it next runs).
+  if (!list.pair_result.empty()) {
+    std::vector<PairResult>().swap(list.pair_result);
+    for (std::size_t p = 0; p < list.contact_slot.size(); ++p)
+      if (!list.touching[p]) list.contact_slot[p] = 0;
+  }
 
   const auto threads = static_cast<std::size_t>(team);
   if (threads > 1) {
@@ -400,12 +418,17 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       found.contacts += mirrored.contacts;
       found.opened += mirrored.opened;
     }
+    std::uint32_t* const slots = list.contact_slot.data();
     for (std::size_t k = 0; k < found.opened; ++k) {
       list.shear[scratch.opened[k]] = Vec3{};
-      list.pair_result[scratch.opened[k]] = PairResult{};
+      slots[scratch.opened[k]] = 0;
     }
     const std::size_t count = found.contacts;
     scratch.count = count;
+    // Room for every contact's result after the zero one (with some to spare, so that the
+    // buffer is not grown again every few steps).
+    if (scratch.result.size() < count + 1) scratch.result.resize(count + 1 + count / 8);
+    PairResult* const results = scratch.result.data();
     HertzLanes lanes;
     constexpr std::size_t width = HertzLanes::kWidth;
     // The constants of one type pair in every lane; with uniform constants they are not
@@ -458,8 +481,9 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
         for (std::size_t l = 0; l < used; ++l) {
           const std::uint32_t p = block_pairs[l];
           list.shear[p] = Vec3{lanes.sx[l], lanes.sy[l], lanes.sz[l]};
-          list.pair_result[p] = PairResult{Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]},
-                                           Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]}};
+          slots[p] = static_cast<std::uint32_t>(block + l + 1);
+          results[block + l + 1] = PairResult{Vec3{lanes.fx[l], lanes.fy[l], lanes.fz[l]},
+                                              Vec3{lanes.lx[l], lanes.ly[l], lanes.lz[l]}};
         }
       }
     };
@@ -471,10 +495,11 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     }
 
     // 2. Each particle of the range: the pairs where it is first, from this thread's list of
-    // contacts (in row order), then those where it is second (pairs not in contact hold zero;
-    // a zero term never changes a sum that starts from +0, so both sums are those of all pairs).
-    // Every pair read here was evaluated above by this thread (a mirror for the pairs whose
-    // first particle is another thread's), so no barrier is needed.
+    // contacts (in row order), then those where it is second, through their slots (a pair not
+    // in contact reads the zero result; a zero term never changes a sum that starts from +0,
+    // so both sums are those of all pairs). Every pair read here was evaluated above by this
+    // thread (a mirror for the pairs whose first particle is another thread's), so no barrier
+    // is needed.
     std::size_t contact = 0;
     const bool add_body = FromZero && body != nullptr;
     const Vec3 acceleration = add_body ? body->acceleration : Vec3{};
@@ -483,7 +508,6 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     const std::uint32_t* const contacts = scratch.pair.data();
     const std::uint32_t* const row_offset = list.row_offset.data();
     const std::uint32_t* const incidence_offset = list.incidence_offset.data();
-    const PairResult* const results = list.pair_result.data();
     const double* const radii = P.radius.data();
     const double* const masses = P.mass.data();
     const unsigned* const mask = P.mask.data();
@@ -508,13 +532,13 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       Vec3 row_force, row_torque;
       for (const std::uint32_t row_end = row_offset[k + 1]; contact < count && contacts[contact] < row_end;
            ++contact) {
-        const PairResult& result = results[contacts[contact]];
+        const PairResult& result = results[contact + 1];
         row_force += result.force;
         row_torque += radius * result.lever;
       }
       Vec3 force, torque;
       for (std::uint32_t e = incidence_offset[k]; e < incidence_offset[k + 1]; ++e) {
-        const PairResult& result = results[incidence[e]];
+        const PairResult& result = results[slots[incidence[e]]];
         force -= result.force;
         torque += radius * result.lever;
       }

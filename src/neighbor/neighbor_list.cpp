@@ -104,6 +104,17 @@ std::size_t NeighborList::touching_count() const {
   return static_cast<std::size_t>(std::count(touching.begin(), end, std::uint8_t{1}));
 }
 
+PairResult NeighborList::result_of(std::size_t p) const {
+  if (!pair_result.empty()) return pair_result.at(p);
+  const std::uint32_t slot = contact_slot.at(p);
+  if (slot == 0) return {};
+  std::size_t thread = 0;
+  if (row_split.size() > 2)
+    thread = static_cast<std::size_t>(
+        std::upper_bound(row_split.begin() + 1, row_split.end() - 1, first.at(p)) - (row_split.begin() + 1));
+  return contact_scratch.at(thread).result.at(slot);
+}
+
 void NeighborList::drop_mirrors() {
   mirror_offset.clear();
   mirror_incidence.clear();
@@ -114,7 +125,7 @@ void NeighborList::drop_mirrors() {
   second.resize(own_pairs_);
   touching.resize(own_pairs_);
   shear.resize(own_pairs_);
-  pair_result.resize(own_pairs_);
+  contact_slot.resize(own_pairs_);
 }
 
 void NeighborList::make_mirrors() {
@@ -144,7 +155,7 @@ void NeighborList::make_mirrors() {
   second.resize(total);
   touching.resize(total);
   shear.resize(total);
-  pair_result.resize(total);
+  contact_slot.resize(total);
   std::vector<std::uint32_t> fill(mirror_offset.begin(), mirror_offset.end() - 1);
   for (std::size_t p = 0; p < own_pairs_; ++p) {
     if (second_owner[p] == kNone) continue;
@@ -153,7 +164,6 @@ void NeighborList::make_mirrors() {
     second[m] = second[p];
     touching[m] = touching[p];
     shear[m] = shear[p];
-    pair_result[m] = pair_result[p];
     mirror_of[p] = m;
   }
   mirror_incidence.resize(incidence.size());
@@ -411,7 +421,7 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
   refill(touching, pairs, std::uint8_t{0});
   refill(shear, pairs, Vec3{});
   refill(roll, rolling ? pairs : 0, Vec3{});
-  refill(pair_result, pairs, PairResult{});
+  refill(contact_slot, pairs, 0u);
   refill(pair_rolling, rolling ? pairs : 0, Vec3{});
   // Pairs and saved history both run by row, then partner id: one merge. Of several entries
   // for one pair, the last (a restored contact) counts.

@@ -47,10 +47,14 @@ struct PairResult {
   Vec3 force, lever;
 };
 
-/// The touching pairs found by one thread in one force evaluation.
-struct ContactScratch {
+/// The touching pairs found by one thread in one force evaluation, and what each gives its
+/// particles. A cache line of its own: each thread writes its scratch every step.
+struct alignas(64) ContactScratch {
   std::vector<std::uint32_t> pair;    ///< pair indices; the first `count` are in use
   std::vector<std::uint32_t> opened;  ///< pairs whose contact opened in this evaluation
+  /// result[c + 1] for contact c (pair[c]); result[0] stays zero, the result of every pair not
+  /// in contact (NeighborList::contact_slot).
+  std::vector<PairResult> result;
   std::size_t count = 0;
   void resize(std::size_t size) {
     pair.resize(size);
@@ -88,11 +92,22 @@ class NeighborList {
   std::vector<std::uint8_t> touching;
   std::vector<Vec3> shear;  ///< accumulated tangential displacement, seen from `first`
   std::vector<Vec3> roll;   ///< elastic rolling torque (epsd), seen from `first`; empty without rolling
-  // What each pair gives its particles, written by the thread that evaluates the contact and
-  // read by the rows and through the incidence lists (after a barrier). Zero while the pair is
-  // not in contact. pair_rolling is empty without rolling resistance.
+  // What each pair gives its particles in the general pair loop (compute_pairs, which sizes
+  // it), written by the thread that evaluates the contact and read by the rows and through the
+  // incidence lists (after a barrier). Zero while the pair is not in contact. Empty while the
+  // Hertz loop runs, which keeps its results by contact (ContactScratch::result).
+  // pair_rolling is empty without rolling resistance.
   std::vector<PairResult> pair_result;
+  long long pair_result_build = -1;  ///< the build pair_result holds the pairs of
   std::vector<Vec3> pair_rolling;
+  /// The Hertz loop's place of each pair's result in its thread's ContactScratch::result: c + 1
+  /// for its contact c, written when the contact is evaluated, and 0 (a zero result) while the
+  /// pair is not in contact, set when its contact opens (0 after a build, and for new mirrors).
+  std::vector<std::uint32_t> contact_slot;
+  /// What pair p (one of the list's, not a mirror) gave its particles in the last evaluation:
+  /// the general loop's pair_result, or the Hertz loop's result of the thread whose rows hold
+  /// its first particle (zero when the pair is not in contact).
+  [[nodiscard]] PairResult result_of(std::size_t p) const;
   // Rows: the pairs whose `first` is particle k are [row_offset[k], row_offset[k+1]).
   std::vector<std::uint32_t> row_offset;
   // Incidence: the pairs where particle k is second, ordered by the partner's global id, are

@@ -38,6 +38,10 @@ std::string collapse_script(const std::string& materials) {
          "fix back all wall/gran xplane 0 type 1\nfix move all nve/sphere\nrun 1500\n";
 }
 
+/// The benchmark's glass beads for every type pair (the loop then loads its constants once).
+constexpr const char* kOneMaterial =
+    "material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n";
+
 /// Compares the SIMD pair loop (1 and 2 threads) with the scalar reference loop on the pile's
 /// last state, and on that state with every seventh grain moved up by a tenth of its
 /// diameter, so that some contacts open (their history and results are cleared) and others
@@ -133,13 +137,10 @@ TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBitWithPerTypeMaterials) {
 }
 
 TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
-  EXPECT_GT(compare_with_reference(
-                "material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n", true),
-            100u);
+  EXPECT_GT(compare_with_reference(kOneMaterial, true), 100u);
   // The sliding check below runs on a fresh pile of the same materials.
   testing::ScriptRunner runner;
-  runner.run(
-      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
+  runner.run(collapse_script(kOneMaterial));
   Simulation& sim = runner.interpreter().simulation();
   // Some contacts slide (Coulomb limit) and some stick, so both branches were compared.
   std::size_t sliding = 0;
@@ -159,14 +160,52 @@ TEST(HertzLanes, PairLoopMatchesTheScalarLawBitForBit) {
   EXPECT_LT(sliding, sim.neighbors.touching_count());
 }
 
+// The Hertz loop keeps its results by contact, found through each pair's slot, which it sets to
+// 0 when the contact opens. Contacts that open in the general loop (Hooke's, or the rolling
+// models') clear only the touching flags: the next Hertz evaluation in the same build must not
+// read their old slots. Sequence: a Hertz evaluation of the settled pile, one of the general
+// loop after every seventh grain was lifted by a tenth of its diameter (many contacts open),
+// then the Hertz loop again there, against the scalar reference loop from the same state.
+TEST(HertzLanes, ContactsOpenedInTheGeneralLoopLeaveNoResultInTheHertzLoop) {
+  testing::ScriptRunner runner;
+  runner.run(collapse_script(kOneMaterial));
+  Simulation& sim = runner.interpreter().simulation();
+  NeighborList& list = sim.neighbors;
+  const long long build = list.builds();
+  sim.pair->compute_from_zero(sim);
+  const std::vector<std::uint8_t> touching_settled = list.touching;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    if (sim.particles.id[i] % 7 == 0) sim.particles.x[i].y += 0.2 * sim.particles.radius[i];
+  sim.pair->compute_reference(sim);
+  const std::size_t touching_lifted = list.touching_count();
+  std::size_t opened = 0;
+  for (std::size_t p = 0; p < list.pair_count(); ++p) opened += touching_settled[p] && !list.touching[p];
+  EXPECT_GT(opened, 100u);
+  const std::vector<Vec3> shear = list.shear;
+  const std::vector<std::uint8_t> touching = list.touching;
+  std::fill(sim.particles.f.begin(), sim.particles.f.end(), Vec3{});
+  std::fill(sim.particles.torque.begin(), sim.particles.torque.end(), Vec3{});
+  sim.pair->compute_reference(sim);
+  const std::vector<Vec3> reference_force = sim.particles.f, reference_torque = sim.particles.torque;
+  for (const int threads : {1, 2}) {
+    list.shear = shear;
+    list.touching = touching;
+    const testing::ThreadCount thread_count(threads);
+    sim.pair->compute_from_zero(sim);
+    EXPECT_EQ(list.builds(), build);
+    EXPECT_EQ(list.touching_count(), touching_lifted);
+    EXPECT_TRUE(same_bits(sim.particles.f, reference_force)) << threads << " thread(s)";
+    EXPECT_TRUE(same_bits(sim.particles.torque, reference_torque)) << threads << " thread(s)";
+  }
+}
+
 // The threads' rows: contiguous, covering every particle, with even work (pairs, 3 x contacts,
 // particles) to a few percent while the threads are equally fast, and three times the work
 // for a thread three times as fast; the integrator's share follows them only when they are
 // for its particle and thread counts. The pair loop measures the threads' speeds.
 TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
   testing::ScriptRunner runner;
-  runner.run(
-      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n"));
+  runner.run(collapse_script(kOneMaterial));
   Simulation& sim = runner.interpreter().simulation();
   NeighborList& list = sim.neighbors;
   std::optional<testing::ThreadCount> two_threads(std::in_place, 2);
@@ -215,10 +254,9 @@ TEST(HertzLanes, RowsSplitEvenlyByWorkAndTheIntegratorFollowsThem) {
 
 TEST(HertzLanes, FusedGravityGivesTheBitsOfTheGravityFixAfterThePairLoop) {
   testing::ScriptRunner runner;
-  runner.run(
-      collapse_script("material * youngs 5e9 poisson 0.24\ncontact * * restitution 0.5 friction 0.5\n") +
-      "region left block 0 0.01 INF INF INF INF\ngroup left region left\n"
-      "fix lifted left gravity 3.5 vector 1 2 -0.5\n");
+  runner.run(collapse_script(kOneMaterial) +
+             "region left block 0 0.01 INF INF INF INF\ngroup left region left\n"
+             "fix lifted left gravity 3.5 vector 1 2 -0.5\n");
   Simulation& sim = runner.interpreter().simulation();
   const std::vector<std::uint8_t> touching = sim.neighbors.touching;
   const std::vector<Vec3> shear = sim.neighbors.shear;

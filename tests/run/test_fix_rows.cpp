@@ -68,8 +68,8 @@ RunResult run_pile(int threads, bool per_particle) {
   const NeighborList& list = sim.neighbors;
   Vec3 total;
   for (std::size_t p = 0; p < list.pair_count(); ++p) {
-    if (sim.particles.frozen[list.first[p]]) total += list.pair_result[p].force;
-    if (sim.particles.frozen[list.second[p]]) total -= list.pair_result[p].force;
+    if (sim.particles.frozen[list.first[p]]) total += list.result_of(p).force;
+    if (sim.particles.frozen[list.second[p]]) total -= list.result_of(p).force;
   }
   result.base_force = norm(total);
   result.row_calls = counter->calls();
