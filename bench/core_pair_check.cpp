@@ -9,11 +9,14 @@
 // the same combined throughput), and the time for a cache line written by one thread to reach
 // the other and back (a barrier costs a few of these; about 0.1 us between two cores of one
 // chip, several times that between sockets or when the host moves the virtual CPUs).
+// With the argument `trip` it prints only the round trip, in ns (a tenth of a second: the
+// benchmark measures it next to each pair of runs, since the host moves the virtual CPUs).
 //   c++ -O2 -fno-tree-vectorize -pthread bench/core_pair_check.cpp -o core_pair_check
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <thread>
 #include <vector>
 
@@ -96,9 +99,20 @@ double round_trip_ns() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kRounds * 1e9;
 }
 
+/// Best of three round trips, in ns.
+double best_round_trip_ns() {
+  double trip = 1e300;
+  for (int rep = 0; rep < 3; ++rep) trip = std::min(trip, round_trip_ns());
+  return trip;
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "trip") == 0) {
+    std::printf("%.0f\n", best_round_trip_ns());
+    return 0;
+  }
   std::printf("core pair check (the same FP work on 1 thread, then on 2 at once):\n");
   report<1>("latency-bound, 1 chain     ", 100000000);
   report<16>("throughput-bound, 16 chains", 20000000);
@@ -111,7 +125,5 @@ int main() {
       "  memory, 2 MB per thread   : 1 thread %.3f s, 2 threads %.3f s, 2-thread throughput / 1-thread "
       "%.2f\n",
       one, two, 2.0 * one / two);
-  double trip = 1e300;
-  for (int rep = 0; rep < 3; ++rep) trip = std::min(trip, round_trip_ns());
-  std::printf("  cache line between the two threads and back: %.0f ns\n", trip);
+  std::printf("  cache line between the two threads and back: %.0f ns\n", best_round_trip_ns());
 }

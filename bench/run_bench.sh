@@ -10,6 +10,9 @@
 # memory per particle, whether one and two threads give the same final state to the last bit,
 # and what two threads gain on this machine for plain floating-point work
 # (bench/core_pair_check.cpp).
+# The one-thread runs of the dry case run on each core in turn (taskset), and the time of a cache
+# line between the cores and back is measured next to them, so that each round's two-thread
+# speed-up can be read against where the host put the two virtual CPUs and how fast each was.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
@@ -48,10 +51,21 @@ run $steps/" in.bench_collapse > in.bench_study
 
 loop_time() { grep -m1 "Loop time of" "$1" | awk '{print $4}'; }
 rss_kb() { awk '/Maximum resident/ {print $6}' "$1"; }
-run_talus() {  # threads input label
-  OMP_NUM_THREADS=$1 /usr/bin/time -v "$talus" -in "$2" -log none > "$3.out" 2> "$3.time"
+run_talus() {  # threads input label [cpu]
+  local pin=()
+  if [ -n "${4:-}" ]; then pin=(taskset -c "$4"); fi
+  OMP_NUM_THREADS=$1 "${pin[@]}" /usr/bin/time -v "$talus" -in "$2" -log none > "$3.out" 2> "$3.time"
   echo "$(loop_time "$3.out") $(rss_kb "$3.time")"
 }
+# The round trip of a cache line between two threads, in ns (empty without a compiler).
+have_check=0
+if ${CXX:-c++} -O2 -fno-tree-vectorize -pthread "$here/core_pair_check.cpp" -o core_pair_check 2> /dev/null; then
+  have_check=1
+fi
+round_trip() { if [ $have_check = 1 ]; then ./core_pair_check trip; else echo "?"; fi; }
+have_pin=0
+if command -v taskset > /dev/null && [ "$(nproc)" -ge 2 ]; then have_pin=1; fi
+faster() { printf '%s\n%s\n' "$1" "$2" | sort -g | head -1; }  # of two "time rss" entries
 run_liggghts() {
   /usr/bin/time -v liggghts -in in.bench -log none > "$1.out" 2> "$1.time"
   echo "$(loop_time "$1.out") $(rss_kb "$1.time")"
@@ -59,10 +73,17 @@ run_liggghts() {
 
 have_liggghts=0
 command -v liggghts > /dev/null && have_liggghts=1
-declare -a lig t1 t2 w1 w2 x4 x4_2 s1 s2
+declare -a lig t1 t2 w1 w2 x4 x4_2 s1 s2 t1_cpu0 t1_cpu1 trips
 for rep in $(seq "$reps"); do  # interleaved, so that machine load affects all alike
   if [ $have_liggghts = 1 ]; then lig+=("$(run_liggghts lig$rep)"); fi
-  t1+=("$(run_talus 1 in.bench t1_$rep)")
+  if [ $have_pin = 1 ]; then  # one thread on each core; the faster counts
+    t1_cpu0+=("$(run_talus 1 in.bench t1_cpu0_$rep 0)")
+    t1_cpu1+=("$(run_talus 1 in.bench t1_cpu1_$rep 1)")
+    t1+=("$(faster "${t1_cpu0[-1]}" "${t1_cpu1[-1]}")")
+  else
+    t1+=("$(run_talus 1 in.bench t1_$rep)")
+  fi
+  trips+=("$(round_trip)")
   t2+=("$(run_talus 2 in.bench t2_$rep)")
   w1+=("$(run_talus 1 in.bench_wet w1_$rep)")
   w2+=("$(run_talus 2 in.bench_wet w2_$rep)")
@@ -84,7 +105,7 @@ if [ $have_liggghts = 1 ]; then
   lig_best=$(best "${lig[@]}")
   echo "  LIGGGHTS 3.8, 1 proc : $lig_best   ($(rate $n "$lig_best") particle-steps/s)"
 fi
-echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/s)"
+echo "  Talus, 1 thread      : $t1_best   ($(rate $n "$t1_best") particle-steps/s$([ $have_pin = 1 ] && echo ", the faster core"))"
 echo "  Talus, 2 threads     : $t2_best   ($(rate $n "$t2_best") particle-steps/s)"
 echo "  Talus, 1 thread, wet : $w1_best   ($(rate $n "$w1_best") particle-steps/s)"
 echo "  Talus, 2 threads, wet: $w2_best   ($(rate $n "$w2_best") particle-steps/s)"
@@ -124,6 +145,15 @@ for rep in $(seq "$reps"); do by_timer+=("$(coupling_ratio "w1_$rep.out")"); don
 echo "  under water / dry, 1 thread, by the coupling timer of each underwater run (1 + coupling / rest): ${by_timer[*]}"
 echo "  Talus 2 threads / 1 thread: $(awk -v a="$t1_best" -v b="$t2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  Talus 2 threads / 1 thread, round by round: $(round_ratios t1 t2)"
+if [ $have_pin = 1 ]; then
+  echo "  2 threads / 1 thread by round, with where the host put the cores (the round trip of a cache"
+  echo "  line between them) and how fast each ran one thread; 'of both cores' is 2 threads against"
+  echo "  the two single-thread speeds added (1.0: nothing lost to sharing the work):"
+  for rep in $(seq 0 $((reps - 1))); do
+    awk -v a="${t1_cpu0[$rep]%% *}" -v b="${t1_cpu1[$rep]%% *}" -v c="${t2[$rep]%% *}" -v trip="${trips[$rep]}" -v r=$((rep + 1)) \
+      'BEGIN { fast = a < b ? a : b; printf "    round %d: round trip %s ns, 1 thread %.3f s on cpu0 and %.3f s on cpu1, 2 threads %.3f s: %.2fx the faster core, %.2f of both cores\n", r, trip, a, b, c, fast / c, (1 / c) / (1 / a + 1 / b) }'
+  done
+fi
 echo "  under water, 2 threads / 1 thread: $(awk -v a="$w1_best" -v b="$w2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  with the study's computes, 2 threads / 1 thread: $(awk -v a="$s1_best" -v b="$s2_best" 'BEGIN { printf "%.2f", a / b }')"
 echo "  with the study's computes / without, 1 thread: $(awk -v a="$s1_best" -v b="$t1_best" 'BEGIN { printf "%.2f", a / b }')"
@@ -133,6 +163,4 @@ rss1=${t1[0]#* }; rss4=${x4[0]#* }
 echo "memory: $(awk -v a="$rss1" -v b="$rss4" -v n=$n 'BEGIN { printf "%.0f", (b - a) * 1024 / (3 * n) }') bytes per particle (max RSS, 4x minus 1x, over 3 n)"
 if cmp -s one.dump two.dump; then echo "bitwise: 1 and 2 threads give identical final states"; else echo "bitwise: 1 and 2 threads DIFFER"; fi
 # What two threads can gain on this machine at all (SMT siblings share the FP units).
-if ${CXX:-c++} -O2 -fno-tree-vectorize -pthread "$here/core_pair_check.cpp" -o core_pair_check 2> /dev/null; then
-  ./core_pair_check
-fi
+if [ $have_check = 1 ]; then ./core_pair_check; fi
