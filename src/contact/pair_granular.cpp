@@ -325,9 +325,9 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
 ///      contact order (ContactScratch::result; NeighborList::contact_slot finds them by pair);
 ///   2. sums, per particle of its rows, the pairs where the particle is first, then those where
 ///      it is second (incidence list, with the mirrors in place of other threads' pairs).
-/// Results kept by contact rather than by pair: a step touches 48 bytes for each contact
-/// instead of each pair (3.6 pairs a contact in the benchmark collapse), and each thread's
-/// working set fits its core's 1 MB L2 better.
+/// Results kept by contact rather than by pair: a step touches 48 bytes of them for each contact
+/// instead of each pair (about 3 pairs a contact in the benchmark collapse; one thread 3 %
+/// faster, bench/README.md, session 20).
 /// 1/m as the contacts see it (0 for a frozen particle) is set at each build
 /// (NeighborList::contact_inverse_mass), not each step: a value written again, even the same,
 /// takes the cache line from the other cores that read it.
