@@ -366,6 +366,8 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     for (std::size_t p = 0; p < list.contact_slot.size(); ++p)
       if (!list.touching[p]) list.contact_slot[p] = 0;
   }
+  // Pairs set up otherwise than by a build (a slot for every pair, 0 until evaluated).
+  if (list.contact_slot.size() != list.first.size()) list.contact_slot.assign(list.first.size(), 0);
 
   const auto threads = static_cast<std::size_t>(team);
   if (threads > 1) {
