@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -345,8 +347,10 @@ void hertz_row_split(NeighborList& list, std::ptrdiff_t n, std::size_t threads, 
 /// number of threads and any split.
 /// With FromZero the particles' sums are set rather than added, and `body` (when given) is
 /// added to each of its group's particles that are not frozen, as fix gravity adds it.
-/// With `rows`, each thread then does rows->after_sums on its rows, waits for the others at a
-/// barrier and does rows->after_barrier (its busy time ends before the barrier).
+/// With `rows`, each thread then does rows->after_sums on its rows and rows->after_reads: at
+/// once on its interior (the rows whose particles no other thread reads: NeighborList::
+/// plan_border_traffic), and on the rest once every thread that reads them has finished its
+/// evaluation (ContactScratch::done_reading), in place of a barrier (its busy time ends before).
 template <bool FromZero>
 void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAcceleration* body = nullptr,
                          const RowWork* rows = nullptr) {
@@ -381,6 +385,8 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       list.split_age = 0;
       if (!list.mirrors_current()) list.make_mirrors();
     }
+    if (!list.border_plan_current()) list.plan_border_traffic(P.frozen);
+    ++list.hertz_evaluations;
   } else {
     list.drop_mirrors();
     hertz_row_split(list, n, threads, false);
@@ -495,6 +501,11 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     } else {
       evaluate_blocks(std::false_type{});
     }
+    // On several threads: this thread has read what it needs of the other threads' particles
+    // (their integration after the sums may now write them).
+    const std::uint64_t stamp = list.hertz_evaluations;
+    if (threads > 1)
+      std::atomic_ref<std::uint64_t>(scratch.done_reading.value).store(stamp, std::memory_order_release);
 
     // 2. Each particle of the range: the pairs where it is first, from this thread's list of
     // contacts (in row order), then those where it is second, through their slots (a pair not
@@ -555,9 +566,26 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
     }
     if (rows) rows->after_sums(begin, end);
     if (timed) list.thread_busy[thread] = std::chrono::duration<double>(Clock::now() - job_start).count();
-    if (rows) {
+    if (rows && threads > 1 && threads <= NeighborList::kBorderPlanThreads) {
+      // The particles no other thread reads are integrated at once; the others once every
+      // thread that reads them has finished its evaluation (in place of a barrier: the
+      // integration writes what their pairs read).
+      const auto interior_begin = static_cast<std::ptrdiff_t>(scratch.interior_begin),
+                 interior_end = static_cast<std::ptrdiff_t>(scratch.interior_end);
+      if (interior_begin < interior_end) rows->after_reads(interior_begin, interior_end);
+      for (std::uint64_t readers = scratch.border_readers; readers != 0; readers &= readers - 1) {
+        ContactScratch& reader = list.contact_scratch[static_cast<std::size_t>(std::countr_zero(readers))];
+        member.wait_until_equal(reader.done_reading.value, stamp);
+      }
+      if (interior_begin < interior_end) {
+        if (begin < interior_begin) rows->after_reads(begin, interior_begin);
+        if (interior_end < end) rows->after_reads(interior_end, end);
+      } else {
+        rows->after_reads(begin, end);
+      }
+    } else if (rows) {
       member.barrier();
-      rows->after_barrier(begin, end);
+      rows->after_reads(begin, end);
     }
   });
   list.update_thread_speeds();

@@ -25,14 +25,16 @@ struct BodyAcceleration {
 };
 
 /// Work on each thread's own rows [begin, end) of the Hertz pair loop, in its parallel region
-/// right after that thread's sums (PairGranular::compute_from_zero_then): after_sums first, then,
-/// once every thread got there, after_barrier (the barrier lets it change what other threads'
-/// contacts read: velocities and spins). One virtual call per thread and step.
+/// right after that thread's sums (PairGranular::compute_from_zero_then): after_sums first, then
+/// after_reads, on pieces of the rows (each starting at a multiple of
+/// NeighborList::kRowAlignment) once no other thread's pairs read their particles any more in
+/// this step, so that it may change what those read: positions, velocities and spins. A few
+/// virtual calls per thread and step.
 class RowWork {
  public:
   virtual ~RowWork() = default;
   virtual void after_sums(std::ptrdiff_t begin, std::ptrdiff_t end) const = 0;
-  virtual void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const = 0;
+  virtual void after_reads(std::ptrdiff_t begin, std::ptrdiff_t end) const = 0;
 };
 
 /// `pair_style gran model hertz tangential history [rolling_friction cdt|epsd]` (LIGGGHTS) or

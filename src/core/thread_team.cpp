@@ -54,6 +54,23 @@ void TeamMember::barrier() const {
   if (threads_ > 1) team_->barrier(threads_);
 }
 
+void TeamMember::wait_until_equal(std::uint64_t& word, std::uint64_t value) const {
+  team_->wait_until_equal(word, value);
+}
+
+void ThreadTeam::wait_until_equal(std::uint64_t& word, std::uint64_t value) const {
+  const std::atomic_ref<std::uint64_t> watched(word);
+  const int spins = spins_.load(std::memory_order_relaxed);
+  for (int spin = 0; watched.load(std::memory_order_acquire) != value;) {
+    if (spin < spins) {
+      cpu_relax();
+      ++spin;
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
 ThreadTeam& ThreadTeam::instance() {
   static ThreadTeam team;
   return team;

@@ -31,6 +31,10 @@ class TeamMember {
   /// Waits until every member of the job has arrived; what each wrote before is then visible
   /// to all. Every member must call it the same number of times.
   void barrier() const;
+  /// Waits until `word`, stored by another member with release order, equals `value`; what
+  /// that member wrote before the store is then visible here. Spins as the barrier does, then
+  /// yields the core between looks.
+  void wait_until_equal(std::uint64_t& word, std::uint64_t value) const;
   /// This member's share [begin, end) of n items split into equal contiguous slabs (the split
   /// of OpenMP's schedule(static)).
   [[nodiscard]] std::pair<std::ptrdiff_t, std::ptrdiff_t> slab(std::ptrdiff_t n) const {
@@ -73,6 +77,7 @@ class ThreadTeam {
   void run_job(int threads, void* context, Invoke invoke);
   void worker_loop(int thread, std::uint64_t seen);
   void barrier(int threads);
+  void wait_until_equal(std::uint64_t& word, std::uint64_t value) const;
   void grow(int threads);
 
   std::vector<std::thread> workers_;

@@ -85,12 +85,13 @@ class Fix {
   /// (sim.step, already advanced), act on each particle alone: what they
   /// read of a particle is its own state (and the fix's own data for it), what they write its
   /// own force, torque, velocity and spin. The run may then call, on each thread, before_rows
-  /// once (on the calling thread, before the pair loop), post_force_rows and, after a barrier,
-  /// final_integrate_rows for that thread's rows [begin, end) of the pair loop, in place of
-  /// post_force and final_integrate (run_steps: one parallel region a step instead of three).
-  /// The rows of all threads cover every particle once; the results must be those of
-  /// post_force and final_integrate, to the bit. The row hooks must not throw (the other
-  /// threads would wait at the barrier for ever).
+  /// once (on the calling thread, before the pair loop), post_force_rows for that thread's rows
+  /// [begin, end) of the pair loop and final_integrate_rows for pieces of them (each starting at
+  /// a multiple of NeighborList::kRowAlignment, once the other threads' pairs no longer read
+  /// their particles), in place of post_force and final_integrate (run_steps: one parallel
+  /// region a step instead of three). The rows of all threads cover every particle once; the
+  /// results must be those of post_force and final_integrate, to the bit. The row hooks must
+  /// not throw (the other threads would wait for ever).
   [[nodiscard]] virtual bool acts_per_particle(const Simulation&) const { return false; }
   virtual void before_rows(Simulation&) {}
   virtual void post_force_rows(Simulation&, std::ptrdiff_t /*begin*/, std::ptrdiff_t /*end*/) {}

@@ -134,17 +134,13 @@ void NeighborList::make_mirrors() {
     throw ScriptError(
         "internal: mirror pairs need the Hertz loop without rolling resistance and a row split");
   const std::size_t threads = row_split.size() - 1;
-  auto owner = [&](std::uint32_t k) {
-    return static_cast<std::size_t>(std::upper_bound(row_split.begin() + 1, row_split.end() - 1, k) -
-                                    (row_split.begin() + 1));
-  };
   // The pairs across, counted and then placed by the thread of their second particle.
   constexpr std::uint32_t kNone = 0xffffffffu;
   std::vector<std::uint32_t> mirror_of(own_pairs_, kNone), second_owner(own_pairs_, kNone);
   mirror_offset.assign(threads + 1, 0);
   for (std::size_t p = 0; p < own_pairs_; ++p) {
-    const std::size_t t = owner(second[p]);
-    if (owner(first[p]) == t) continue;
+    const std::size_t t = row_owner(second[p]);
+    if (row_owner(first[p]) == t) continue;
     second_owner[p] = static_cast<std::uint32_t>(t);
     ++mirror_offset[t + 1];
   }
@@ -173,6 +169,54 @@ void NeighborList::make_mirrors() {
   }
   mirror_build_ = builds_;
   mirror_split_ = row_split;
+}
+
+void NeighborList::plan_border_traffic(const std::vector<std::uint8_t>& frozen) {
+  if (!mirrors_current() || frozen.size() + 1 != row_offset.size())
+    throw ScriptError("internal: the border plan needs current mirror pairs and a flag for every particle");
+  const std::size_t threads = row_split.size() - 1;
+  if (contact_scratch.size() < threads) contact_scratch.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
+    contact_scratch[t].border.clear();
+    contact_scratch[t].border_readers = 0;
+  }
+  // Thread t reads the second particles of its rows' pairs and the first of its mirrors.
+  for (std::size_t t = 0; t < threads; ++t) {
+    const std::size_t begin = row_split[t], end = row_split[t + 1];
+    auto read_by_t = [&](std::uint32_t k) {
+      if ((k >= begin && k < end) || frozen[k]) return;
+      ContactScratch& owner = contact_scratch[row_owner(k)];
+      owner.border.push_back(k);
+      if (t < kBorderPlanThreads) owner.border_readers |= std::uint64_t{1} << t;
+    };
+    for (std::uint32_t p = row_offset[begin]; p < row_offset[end]; ++p) read_by_t(second[p]);
+    for (std::uint32_t p = mirror_offset[t]; p < mirror_offset[t + 1]; ++p) read_by_t(first[p]);
+  }
+  constexpr std::size_t align = NeighborList::kRowAlignment;
+  for (std::size_t t = 0; t < threads; ++t) {
+    ContactScratch& scratch = contact_scratch[t];
+    std::vector<std::uint32_t>& border = scratch.border;
+    std::sort(border.begin(), border.end());
+    border.erase(std::unique(border.begin(), border.end()), border.end());
+    const std::size_t begin = row_split[t], end = row_split[t + 1], middle = begin + (end - begin) / 2;
+    // The border's rows at either end of the range, to whole blocks.
+    std::size_t low = begin, high = end;
+    for (const std::uint32_t k : border)
+      if (k < middle)
+        low = k + 1;
+      else
+        high = std::min<std::size_t>(high, k);
+    scratch.interior_begin = std::min(end, (low + align - 1) / align * align);
+    scratch.interior_end = std::max(scratch.interior_begin, high / align * align);
+    // A particle in the middle read by others (a periodic wrap), or readers beyond the mask:
+    // no interior.
+    const bool middle_read = std::any_of(border.begin(), border.end(), [&](std::uint32_t k) {
+      return k >= scratch.interior_begin && k < scratch.interior_end;
+    });
+    if (middle_read || threads > kBorderPlanThreads) scratch.interior_begin = scratch.interior_end = begin;
+  }
+  plan_build_ = builds_;
+  plan_split_ = row_split;
 }
 
 void NeighborList::build(const ParticleStore& particles, const Domain& domain, double skin, bool rolling) {

@@ -56,6 +56,20 @@ struct alignas(64) ContactScratch {
   /// in contact (NeighborList::contact_slot).
   std::vector<PairResult> result;
   std::size_t count = 0;
+  /// The thread's traffic across the border (NeighborList::plan_border_traffic): its moving
+  /// particles that other threads' pairs and mirrors read, in memory order, and the threads
+  /// that read them (bit t for thread t).
+  std::vector<std::uint32_t> border;
+  std::uint64_t border_readers = 0;
+  /// The thread's rows without border particles, [interior_begin, interior_end) (both
+  /// multiples of NeighborList::kRowAlignment, or the range's ends).
+  std::size_t interior_begin = 0, interior_end = 0;
+  /// The number of the last evaluation (NeighborList::hertz_evaluations) in which this thread
+  /// has read every other thread's particle it needs, on a cache line of its own.
+  struct alignas(64) Signal {
+    std::uint64_t value = 0;
+  };
+  Signal done_reading;
   void resize(std::size_t size) {
     pair.resize(size);
     opened.resize(size);
@@ -130,10 +144,23 @@ class NeighborList {
   [[nodiscard]] bool mirrors_current() const {
     return mirror_build_ == builds_ && mirror_split_ == row_split && !mirror_offset.empty();
   }
+  /// The traffic across the threads' borders for the row split and the mirrors
+  /// (ContactScratch::border, border_readers, interior_begin, interior_end), with the
+  /// particles' frozen flags (a frozen particle's position, velocity and spin are never written,
+  /// so no thread waits for its readers). Holds for the split and build it was made for.
+  /// Up to kBorderPlanThreads threads (the readers are bits of a word); with more, the pair
+  /// loop waits at a barrier instead.
+  void plan_border_traffic(const std::vector<std::uint8_t>& frozen);
+  static constexpr std::size_t kBorderPlanThreads = 64;
+  [[nodiscard]] bool border_plan_current() const {
+    return plan_build_ == builds_ && plan_split_ == row_split && mirrors_current();
+  }
   /// Scratch of the Hertz pair loop, one per thread: the touching pairs of its rows.
   std::vector<ContactScratch> contact_scratch;
   /// How many of contact_scratch the last Hertz evaluation filled (one per thread).
   std::size_t contact_lists = 0;
+  /// Hertz evaluations on several threads so far (ContactScratch::done_reading).
+  std::uint64_t hertz_evaluations = 0;
   /// The Hertz pair loop's rows per thread: thread t has [row_split[t], row_split[t+1]).
   /// Every split point but the last (n) is a multiple of kRowAlignment, so that a per-particle
   /// loop may keep sums by blocks of that many rows and each block is one thread's (fix freeze).
@@ -237,6 +264,13 @@ class NeighborList {
   std::size_t own_pairs_ = 0;
   long long mirror_build_ = -1;
   std::vector<std::size_t> mirror_split_;
+  long long plan_build_ = -1;
+  std::vector<std::size_t> plan_split_;
+  /// The thread whose rows (row_split) hold particle k.
+  [[nodiscard]] std::size_t row_owner(std::uint32_t k) const {
+    return static_cast<std::size_t>(std::upper_bound(row_split.begin() + 1, row_split.end() - 1, k) -
+                                    (row_split.begin() + 1));
+  }
 };
 
 }  // namespace talus

@@ -109,9 +109,10 @@ void compute_forces(Simulation& sim) {
     if (fix.get() != fused) fix->post_force(sim);
 }
 
-/// The fixes' post_force_rows, then after the barrier their final_integrate_rows, on a thread's
-/// rows of the pair loop (the gravity the pair loop added is skipped). With `next_drift`, the
-/// integrator does its final_then_initial_rows instead, followed by `next_drift`.
+/// The fixes' post_force_rows, then (once no other thread reads the particles) their
+/// final_integrate_rows, on a thread's rows of the pair loop (the gravity the pair loop added
+/// is skipped). With `next_drift`, the integrator does its final_then_initial_rows instead,
+/// followed by `next_drift`.
 class FixRows final : public RowWork {
  public:
   FixRows(Simulation& sim, const Fix* fused, Fix* integrator, DriftFollowUp* next_drift,
@@ -121,7 +122,7 @@ class FixRows final : public RowWork {
     for (auto& fix : sim_.fixes)
       if (fix.get() != fused_) fix->post_force_rows(sim_, begin, end);
   }
-  void after_barrier(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
+  void after_reads(std::ptrdiff_t begin, std::ptrdiff_t end) const override {
     for (auto& fix : sim_.fixes)
       if (next_drift_ && fix.get() == integrator_)
         fix->final_then_initial_rows(sim_, begin, end, *next_drift_, tallies_);

@@ -263,6 +263,81 @@ TEST(NeighborList, MirrorPairsCopyThePairsAcrossTheThreadsBorders) {
   EXPECT_EQ(list.touching_count(), list.pair_count());  // history kept, once per pair
 }
 
+// The border plan (what the threads wait for instead of a barrier before integrating): every
+// moving particle that another thread's rows or mirrors read is in its owner's border, with the
+// reader's bit, and outside the owner's interior; nothing else is; frozen particles never are.
+// A lattice of 40 x 6 x 6 touching spheres, x slowest in memory, ids scattered, every other row
+// of the bottom layer frozen, on three threads' rows (the borders cut through layers of x), in a
+// closed box and periodic along x.
+TEST(NeighborList, BorderPlanHoldsEveryMovingParticleAnotherThreadReads) {
+  constexpr int nx = 40, ny = 6, nz = 6, count = nx * ny * nz;
+  constexpr double spacing = 0.98;
+  for (const bool periodic_x : {false, true}) {
+    ParticleStore p;
+    for (int k = 0; k < count; ++k) {
+      const int i = k / (ny * nz), j = k / nz % ny, l = k % nz;
+      p.add(static_cast<ParticleStore::Id>(k * 7919 % count + 1), 1, 1.0, 1000.0,
+            {spacing * (i + 0.5), spacing * (j + 0.5), spacing * (l + 0.5)});
+      p.frozen[static_cast<std::size_t>(k)] = l == 0 && j % 2 == 0 ? 1 : 0;
+    }
+    Domain d = box(periodic_x);
+    d.hi = {spacing * nx, spacing * ny, spacing * nz};
+    NeighborList list;
+    list.build(p, d, 0.1);
+    list.row_split = {0, 480, 1056, static_cast<std::size_t>(count)};
+    list.make_mirrors();
+    EXPECT_FALSE(list.border_plan_current());
+    list.plan_border_traffic(p.frozen);
+    ASSERT_TRUE(list.border_plan_current());
+    const std::string how = periodic_x ? "periodic in x" : "closed";
+
+    // Brute force: per owner, the particles other threads read, and who reads them.
+    std::vector<std::set<std::uint32_t>> read(3);
+    std::vector<std::uint64_t> readers(3, 0);
+    std::size_t frozen_read = 0;
+    for (std::size_t t = 0; t < 3; ++t) {
+      auto note = [&](std::uint32_t k) {
+        const std::size_t owner = k < 480 ? 0 : k < 1056 ? 1 : 2;
+        if (owner == t) return;
+        if (p.frozen[k]) {
+          ++frozen_read;
+          return;
+        }
+        read[owner].insert(k);
+        readers[owner] |= std::uint64_t{1} << t;
+      };
+      for (std::uint32_t q = list.row_offset[list.row_split[t]]; q < list.row_offset[list.row_split[t + 1]];
+           ++q)
+        note(list.second[q]);
+      for (std::uint32_t q = list.mirror_offset[t]; q < list.mirror_offset[t + 1]; ++q) note(list.first[q]);
+    }
+    EXPECT_GT(frozen_read, 0u) << how;
+    for (std::size_t t = 0; t < 3; ++t) {
+      const ContactScratch& plan = list.contact_scratch[t];
+      const std::string which = how + ", thread " + std::to_string(t);
+      EXPECT_EQ(plan.border, std::vector<std::uint32_t>(read[t].begin(), read[t].end())) << which;
+      EXPECT_EQ(plan.border_readers, readers[t]) << which;
+      // Three layers of 36 particles at most on either side are within reach of a neighbour.
+      EXPECT_GT(plan.border.size(), 0u) << which;
+      EXPECT_LE(plan.border.size(), 2u * 3u * 30u) << which;
+      const std::size_t begin = list.row_split[t], end = list.row_split[t + 1];
+      EXPECT_GE(plan.interior_begin, begin) << which;
+      EXPECT_LE(plan.interior_end, end) << which;
+      EXPECT_EQ(plan.interior_begin % NeighborList::kRowAlignment, 0u) << which;
+      EXPECT_EQ(plan.interior_end % NeighborList::kRowAlignment, 0u) << which;
+      // The interior is most of the range: 13 to 16 layers a thread, a few of them border.
+      EXPECT_GT(plan.interior_end - plan.interior_begin, (end - begin) / 2) << which;
+      for (const std::uint32_t k : plan.border)
+        EXPECT_TRUE(k < plan.interior_begin || k >= plan.interior_end) << which << ", particle " << k;
+    }
+    // The first thread's first particles are read across x = 0 only when x is periodic.
+    EXPECT_EQ(read[0].count(1) == 1, periodic_x) << how;
+    // Another split, or a build, makes the plan stale.
+    list.row_split = {0, 512, static_cast<std::size_t>(count)};
+    EXPECT_FALSE(list.border_plan_current());
+  }
+}
+
 // The frozen particles in no pair, whose contact sums the Hertz loop skips: not a frozen one
 // with a partner, not a moving one without.
 TEST(NeighborList, IdleRangesAreTheFrozenParticlesInNoPair) {

@@ -203,9 +203,12 @@ TEST(FusedSteps, StepsAreFusedOnlyWhereNothingReadsTheStateBetweenThem) {
     const std::string how = std::to_string(threads) + " thread(s)";
     // Steps 101 to 120: read after 105, 110, 115 and 120, and the run's last step is not fused
     // with a step after it. So 101, 106, 111 and 116 drift on their own and the other 16 with
-    // the step before, once per thread, each thread's rows covering every particle once.
+    // the step before, on each thread's rows in one piece (one thread) or up to three (its
+    // interior first, then the border particles other threads read), covering every particle
+    // once.
     EXPECT_EQ(run.initial_calls, 4u) << how;
-    EXPECT_EQ(run.fused_calls, 16u * static_cast<std::size_t>(threads)) << how;
+    EXPECT_GE(run.fused_calls, 16u * static_cast<std::size_t>(threads)) << how;
+    EXPECT_LE(run.fused_calls, 16u * static_cast<std::size_t>(threads == 1 ? 1 : 3 * threads)) << how;
     EXPECT_EQ(run.fused_rows, 16u * run.particles) << how;
     EXPECT_TRUE(same_bits(run.recorded, reference.recorded)) << "recorded states differ, " << how;
     EXPECT_TRUE(same_bits(run.x, reference.x)) << "positions differ, " << how;
