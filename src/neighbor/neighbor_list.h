@@ -173,7 +173,7 @@ class NeighborList {
   static constexpr std::size_t kSplitInterval = 50;
   /// The pair loop's balance between threads whose cores run at different speeds (another
   /// process on one of them): per thread, the work of its rows in the last evaluation (in
-  /// hertz_row_split's units), the seconds it was busy with them (not waiting at a barrier),
+  /// hertz_row_split's units), the seconds it was busy with them (not waiting for other threads),
   /// and its speed relative to the others, smoothed over the steps, which weights its share of
   /// the next split. Only how the work is shared depends on it, never a result.
   std::vector<double> thread_work, thread_busy, thread_speed;
