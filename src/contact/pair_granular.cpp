@@ -565,7 +565,7 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       torques[k] = total_torque;
     }
     if (rows) rows->after_sums(begin, end);
-    if (timed) list.thread_busy[thread] = std::chrono::duration<double>(Clock::now() - job_start).count();
+    auto busy_since_start = [&] { return std::chrono::duration<double>(Clock::now() - job_start).count(); };
     if (rows && threads > 1 && threads <= NeighborList::kBorderPlanThreads) {
       // The particles no other thread reads are integrated at once; the others once every
       // thread that reads them has finished its evaluation (in place of a barrier: the
@@ -573,9 +573,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       const auto interior_begin = static_cast<std::ptrdiff_t>(scratch.interior_begin),
                  interior_end = static_cast<std::ptrdiff_t>(scratch.interior_end);
       if (interior_begin < interior_end) rows->after_reads(interior_begin, interior_end);
+      double waited = 0.0;  // not busy
       for (std::uint64_t readers = scratch.border_readers; readers != 0; readers &= readers - 1) {
-        ContactScratch& reader = list.contact_scratch[static_cast<std::size_t>(std::countr_zero(readers))];
-        member.wait_until_equal(reader.done_reading.value, stamp);
+        std::uint64_t& done =
+            list.contact_scratch[static_cast<std::size_t>(std::countr_zero(readers))].done_reading.value;
+        if (std::atomic_ref<std::uint64_t>(done).load(std::memory_order_acquire) == stamp) continue;
+        const Clock::time_point wait_start = Clock::now();
+        member.wait_until_equal(done, stamp);
+        waited += std::chrono::duration<double>(Clock::now() - wait_start).count();
       }
       if (interior_begin < interior_end) {
         if (begin < interior_begin) rows->after_reads(begin, interior_begin);
@@ -583,9 +588,14 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
       } else {
         rows->after_reads(begin, end);
       }
-    } else if (rows) {
-      member.barrier();
-      rows->after_reads(begin, end);
+      // The integration counts as the thread's work too (kParticleCost).
+      if (timed) list.thread_busy[thread] = busy_since_start() - waited;
+    } else {
+      if (timed) list.thread_busy[thread] = busy_since_start();
+      if (rows) {
+        member.barrier();
+        rows->after_reads(begin, end);
+      }
     }
   });
   list.update_thread_speeds();
