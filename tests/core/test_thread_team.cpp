@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdint>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
@@ -66,6 +68,34 @@ TEST_P(ThreadTeamTest, BarrierPublishesWhatEachMemberWrote) {
     });
   }
   EXPECT_EQ(std::accumulate(wrong_by_member.begin(), wrong_by_member.end(), 0L), 0);
+}
+
+// A member that waits for the previous member's signal (a round number stored with release
+// order, as the Hertz loop's threads say they have read their neighbours' particles) sees what
+// that member wrote before it; each waits for the one before it, so the rounds pass down the
+// team in order. The signals only grow, so an old round never satisfies a new wait.
+TEST_P(ThreadTeamTest, WaitUntilEqualSeesWhatTheSignallerWroteBefore) {
+  const ThreadCount count(GetParam());
+  const int threads = GetParam();
+  struct alignas(64) Signal {
+    std::uint64_t round = 0;
+  };
+  std::vector<Signal> signal(static_cast<std::size_t>(threads));
+  std::vector<long> slot(static_cast<std::size_t>(threads), 0);
+  std::vector<long> wrong_by_member(static_cast<std::size_t>(threads), 0);
+  for (std::uint64_t round = 1; round <= 300; ++round) {
+    parallel_region(threads, 1, [&](const TeamMember& member) {
+      const auto me = static_cast<std::size_t>(member.thread());
+      if (me > 0) {
+        member.wait_until_equal(signal[me - 1].round, round);
+        if (slot[me - 1] != static_cast<long>(round * 100 + me - 1)) ++wrong_by_member[me];
+      }
+      slot[me] = static_cast<long>(round * 100 + me);
+      std::atomic_ref<std::uint64_t>(signal[me].round).store(round, std::memory_order_release);
+    });
+  }
+  EXPECT_EQ(std::accumulate(wrong_by_member.begin(), wrong_by_member.end(), 0L), 0);
+  for (const Signal& s : signal) EXPECT_EQ(s.round, 300u);
 }
 
 TEST_P(ThreadTeamTest, AnExceptionInAMemberReachesTheCaller) {
