@@ -582,12 +582,9 @@ void compute_hertz_pairs(Simulation& sim, const PairGranular& pair, const BodyAc
         member.wait_until_equal(done, stamp);
         waited += std::chrono::duration<double>(Clock::now() - wait_start).count();
       }
-      if (interior_begin < interior_end) {
-        if (begin < interior_begin) rows->after_reads(begin, interior_begin);
-        if (interior_end < end) rows->after_reads(interior_end, end);
-      } else {
-        rows->after_reads(begin, end);
-      }
+      // Without an interior both bounds are `begin`, and the second piece is the whole range.
+      if (begin < interior_begin) rows->after_reads(begin, interior_begin);
+      if (interior_end < end) rows->after_reads(interior_end, end);
       // The integration counts as the thread's work too (kParticleCost).
       if (timed) list.thread_busy[thread] = busy_since_start() - waited;
     } else {

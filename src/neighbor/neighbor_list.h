@@ -62,7 +62,8 @@ struct alignas(64) ContactScratch {
   std::vector<std::uint32_t> border;
   std::uint64_t border_readers = 0;
   /// The thread's rows without border particles, [interior_begin, interior_end) (both
-  /// multiples of NeighborList::kRowAlignment, or the range's ends).
+  /// multiples of NeighborList::kRowAlignment, or the range's ends; both the range's begin when
+  /// there is no interior).
   std::size_t interior_begin = 0, interior_end = 0;
   /// The number of the last evaluation (NeighborList::hertz_evaluations) in which this thread
   /// has read every other thread's particle it needs, on a cache line of its own.
