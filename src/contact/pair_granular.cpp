@@ -236,9 +236,12 @@ TouchCounts find_touching(const std::uint32_t* first, const std::uint32_t* secon
 /// against 1292 and 1393 with 0 and 1551 and 1321 with 3).
 constexpr std::size_t kContactCost = 3;
 constexpr std::size_t kParticleCost = 1;
-/// The share of the work a new split must move to replace the old one and its mirror pairs:
-/// making them costs about one evaluation, an imbalance of 0.5 % half a percent of each.
-constexpr double kSplitTolerance = 0.005;
+/// The share of the work a new split must move to replace the old one and its mirror pairs
+/// (making them and the border plan costs about half an evaluation). Above the noise of the
+/// threads' measured speeds, which moved a split by 0.5 to 1.5 % every few intervals to no avail:
+/// on the benchmark collapse 0.5 % made 170 to 210 new splits in 20 000 steps and 1.5 % made
+/// 30 to 45 (21 builds), two threads 1.4 % faster (8 rounds, session 22).
+constexpr double kSplitTolerance = 0.015;
 
 /// The rows of each thread for the Hertz pair loop, list.row_split[0..threads]: contiguous,
 /// starting at multiples of NeighborList::kRowAlignment,
