@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -11,17 +13,27 @@
 namespace talus {
 namespace {
 
-/// v = n copies of value. When v must grow, its old storage is freed before the new one is
-/// taken (vector::assign takes the new first, which made the peak memory of a rebuild the old
-/// and the new arrays together), with an eighth to spare for the next builds.
+/// v with n elements, whose values are to be overwritten. When v must grow, its old storage is
+/// freed before the new one is taken (a plain resize takes the new first, which made the peak
+/// memory of a rebuild the old and the new arrays together), with an eighth to spare for the next
+/// builds.
 template <class T>
-void refill(std::vector<T>& v, std::size_t n, const T& value) {
+void regrow(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) {
     std::vector<T>().swap(v);
     v.reserve(n + n / 8);
   }
-  v.assign(n, value);
+  v.resize(n);
 }
+
+/// One thread's part of a build: the pairs of its slab (the first thread's go straight to the
+/// list), the incidence counts and then fill positions of its particles, its idle ranges. A
+/// cache line of its own.
+struct alignas(64) BuildScratch {
+  std::vector<std::uint32_t> first, second, fill;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> idle;
+  std::size_t incidence = 0;
+};
 
 /// The history of a touching pair kept across a rebuild: the row of its first particle (the
 /// smaller id) in the current memory order, the partner's global id, and the springs seen from
@@ -68,6 +80,36 @@ std::vector<std::uint32_t> spatial_order(const ParticleStore& particles, const D
   std::stable_sort(order.begin(), order.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
   return order;
+}
+
+std::vector<std::size_t> NeighborList::balanced_slabs(std::size_t n, std::size_t threads,
+                                                      const std::vector<std::size_t>& last_slab,
+                                                      const std::vector<double>& last_seconds) {
+  std::vector<std::size_t> slab(threads + 1);
+  for (std::size_t t = 0; t <= threads; ++t) slab[t] = n * t / threads;
+  if (threads < 2 || last_slab.size() != threads + 1 || last_slab.front() != 0 || last_slab.back() != n ||
+      last_seconds.size() != threads)
+    return slab;
+  double total = 0.0;
+  for (const double seconds : last_seconds) {
+    if (!(seconds >= 0.0)) return slab;
+    total += seconds;
+  }
+  if (!(total > 0.0)) return slab;
+  // The time spent before each position, linear within each of the last slabs; the new border t
+  // where it reaches t / threads of the total.
+  double before = 0.0;
+  std::size_t last = 0;
+  for (std::size_t t = 1; t < threads; ++t) {
+    const double target = total * static_cast<double>(t) / static_cast<double>(threads);
+    while (last + 1 < threads && before + last_seconds[last] < target) before += last_seconds[last++];
+    const double width = static_cast<double>(last_slab[last + 1] - last_slab[last]);
+    const double into = last_seconds[last] > 0.0 ? (target - before) / last_seconds[last] : 0.0;
+    const auto position = static_cast<std::size_t>(
+        std::llround(static_cast<double>(last_slab[last]) + std::clamp(into, 0.0, 1.0) * width));
+    slab[t] = std::clamp(position, slab[t - 1], n);
+  }
+  return slab;
 }
 
 std::vector<SavedContact> NeighborList::saved_contacts() const {
@@ -439,95 +481,176 @@ void NeighborList::build(const ParticleStore& particles, const Domain& domain, d
       pair_first.resize(pair_second.size(), static_cast<std::uint32_t>(i));
     }
   };
-  // On several threads, each finds the pairs of an equal slab of particles (the rows of the pair
-  // loop, whose particles are in each thread's cache, would balance worse: the cost of a particle
-  // varies with the packing around it; chunks handed out in turn cost more in cache lines passed
-  // between the cores than they gain), and the slabs' pairs, in slab order, are the list one
-  // thread finds: the same for any number of threads.
+  // On several threads, each finds the pairs of a slab of particles, and the slabs' pairs, in
+  // slab order, are the list one thread finds: the same for any number of threads and any slabs.
+  // The slabs share the last build's time evenly (balanced_slabs); chunks handed out in turn would
+  // cost more in cache lines passed between the cores than they gain.
   const int team = team_threads(static_cast<std::ptrdiff_t>(n), kParallelMinimum);
+  const auto threads = static_cast<std::size_t>(team);
+  const std::vector<std::size_t> slab = balanced_slabs(n, threads, build_slab_, build_seconds_);
+  std::vector<BuildScratch> build_scratch(threads);
   first.clear();
   second.clear();
-  std::vector<std::vector<std::uint32_t>> slab_first(static_cast<std::size_t>(team - 1)),
-      slab_second(static_cast<std::size_t>(team - 1));
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> slab_seconds(threads, 0.0);
   ThreadTeam::instance().run(team, [&](const TeamMember& member) {
-    const auto [begin, end] = member.slab(static_cast<std::ptrdiff_t>(n));
+    const Clock::time_point start = Clock::now();
     const auto t = static_cast<std::size_t>(member.thread());
-    find_pairs(static_cast<std::size_t>(begin), static_cast<std::size_t>(end),
-               t == 0 ? first : slab_first[t - 1], t == 0 ? second : slab_second[t - 1]);
+    BuildScratch& scratch = build_scratch[t];
+    scratch.first.clear();
+    scratch.second.clear();
+    find_pairs(slab[t], slab[t + 1], t == 0 ? first : scratch.first, t == 0 ? second : scratch.second);
+    slab_seconds[t] = std::chrono::duration<double>(Clock::now() - start).count();
   });
-  for (std::size_t t = 0; t + 1 < static_cast<std::size_t>(team); ++t) {
-    first.insert(first.end(), slab_first[t].begin(), slab_first[t].end());
-    second.insert(second.end(), slab_second[t].begin(), slab_second[t].end());
-  }
+  std::vector<std::size_t> pair_begin(threads + 1, 0);
+  pair_begin[1] = first.size();
+  for (std::size_t t = 1; t < threads; ++t) pair_begin[t + 1] = pair_begin[t] + build_scratch[t].first.size();
+  const std::size_t pairs = pair_begin[threads];
+  first.resize(pairs);  // the first slab's pairs are already there
+  second.resize(pairs);
+  regrow(touching, pairs);
+  regrow(shear, pairs);
+  regrow(roll, rolling ? pairs : 0);
+  regrow(contact_slot, pairs);
+  regrow(pair_rolling, rolling ? pairs : 0);
+  regrow(incidence, pairs);
+  row_offset.resize(n + 1);
+  incidence_offset.resize(n + 1);
+  x_at_build_.resize(n);
+  ids_at_build_.resize(n);
 
-  // 4. The saved history back on the pairs that kept touching (by row and partner id).
-  const std::size_t pairs = first.size();
-  refill(touching, pairs, std::uint8_t{0});
-  refill(shear, pairs, Vec3{});
-  refill(roll, rolling ? pairs : 0, Vec3{});
-  refill(contact_slot, pairs, 0u);
-  refill(pair_rolling, rolling ? pairs : 0, Vec3{});
-  // Pairs and saved history both run by row, then partner id: one merge. Of several entries
-  // for one pair, the last (a restored contact) counts.
-  for (std::size_t p = 0, next = 0; p < pairs && next < saved.size(); ++p) {
-    const std::uint32_t row = first[p];
-    const ParticleStore::Id partner = particles.id[second[p]];
-    while (next < saved.size() &&
-           (saved[next].row < row || (saved[next].row == row && saved[next].partner < partner)))
-      ++next;
-    std::size_t match = next;
-    while (match < saved.size() && saved[match].row == row && saved[match].partner == partner) ++match;
-    if (match == next) continue;
-    const SavedPair& history = saved[match - 1];
-    shear[p] = history.shear;
-    if (rolling) roll[p] = history.roll;
-    touching[p] = 1;
-    next = match;
-  }
-
-  // 5. Rows (the pairs of each first particle) and incidence lists (the pairs where a particle
-  // is second), both ordered by the partner's global id. Which particle of a pair is first
-  // depends only on the ids, so the order of every force sum does not depend on where the
-  // particles sit in memory, on when the list was built, or on the number of threads.
-  row_offset.assign(n + 1, 0);
-  incidence_offset.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pairs; ++p) {
-    ++row_offset[first[p] + 1];
-    ++incidence_offset[second[p] + 1];
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    row_offset[k + 1] += row_offset[k];
-    incidence_offset[k + 1] += incidence_offset[k];
-  }
-  incidence.resize(pairs);
-  {
-    std::vector<std::uint32_t> fill(incidence_offset.begin(), incidence_offset.end() - 1);
-    for (std::size_t p = 0; p < pairs; ++p) incidence[fill[second[p]]++] = static_cast<std::uint32_t>(p);
-  }
-  for (std::size_t k = 0; k < n; ++k)
-    std::sort(
-        incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k]),
-        incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k + 1]),
-        [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
-
-  // 6. The frozen particles in no pair.
-  auto idle = [&](std::size_t i) {
-    return particles.frozen[i] && row_offset[i] == row_offset[i + 1] &&
-           incidence_offset[i] == incidence_offset[i + 1];
-  };
-  idle_ranges.clear();
-  for (std::size_t k = 0; k < n;) {
-    if (!idle(k)) {
-      ++k;
-      continue;
+  // 4. Each slab's pairs in place, with the saved history back on those that kept touching (by
+  // row and partner id), and the slab's rows (the pairs of each first particle, ordered by the
+  // partner's global id). Which particle of a pair is first depends only on the ids, so the
+  // order of every force sum does not depend on where the particles sit in memory, on when the
+  // list was built, or on the number of threads. Then each slab counts the pairs whose second
+  // particle is its own.
+  ThreadTeam::instance().run(team, [&](const TeamMember& member) {
+    const auto t = static_cast<std::size_t>(member.thread());
+    BuildScratch& scratch = build_scratch[t];
+    const std::size_t begin = slab[t], end = slab[t + 1], p_begin = pair_begin[t], p_end = pair_begin[t + 1];
+    if (t > 0) {
+      std::copy(scratch.first.begin(), scratch.first.end(),
+                first.begin() + static_cast<std::ptrdiff_t>(p_begin));
+      std::copy(scratch.second.begin(), scratch.second.end(),
+                second.begin() + static_cast<std::ptrdiff_t>(p_begin));
     }
-    const std::size_t begin = k;
-    while (k < n && idle(k)) ++k;
-    idle_ranges.emplace_back(static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(k));
-  }
+    // The slab's pairs start with no history.
+    auto clear = [&](auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      std::fill(v.begin() + static_cast<std::ptrdiff_t>(p_begin),
+                v.begin() + static_cast<std::ptrdiff_t>(p_end), T{});
+    };
+    clear(touching);
+    clear(shear);
+    clear(contact_slot);
+    if (rolling) {
+      clear(roll);
+      clear(pair_rolling);
+    }
+    // Pairs and saved history both run by row, then partner id: one merge. Of several entries
+    // for one pair, the last (a restored contact) counts.
+    std::size_t next = static_cast<std::size_t>(
+        std::lower_bound(saved.begin(), saved.end(), begin,
+                         [](const SavedPair& s, std::size_t row) { return s.row < row; }) -
+        saved.begin());
+    for (std::size_t p = p_begin; p < p_end && next < saved.size(); ++p) {
+      const std::uint32_t row = first[p];
+      const ParticleStore::Id partner = particles.id[second[p]];
+      while (next < saved.size() &&
+             (saved[next].row < row || (saved[next].row == row && saved[next].partner < partner)))
+        ++next;
+      std::size_t match = next;
+      while (match < saved.size() && saved[match].row == row && saved[match].partner == partner) ++match;
+      if (match == next) continue;
+      const SavedPair& history = saved[match - 1];
+      shear[p] = history.shear;
+      if (rolling) roll[p] = history.roll;
+      touching[p] = 1;
+      next = match;
+    }
+    // Rows: the slab's pairs run by first particle.
+    for (std::size_t k = begin, p = p_begin; k < end; ++k) {
+      row_offset[k] = static_cast<std::uint32_t>(p);
+      while (p < p_end && first[p] == k) ++p;
+    }
+    if (t + 1 == threads) row_offset[n] = static_cast<std::uint32_t>(pairs);
+    std::copy(particles.x.begin() + static_cast<std::ptrdiff_t>(begin),
+              particles.x.begin() + static_cast<std::ptrdiff_t>(end),
+              x_at_build_.begin() + static_cast<std::ptrdiff_t>(begin));
+    std::copy(particles.id.begin() + static_cast<std::ptrdiff_t>(begin),
+              particles.id.begin() + static_cast<std::ptrdiff_t>(end),
+              ids_at_build_.begin() + static_cast<std::ptrdiff_t>(begin));
+    // The slab's incidence counts, by particle, from where each slab found its pairs (the list's
+    // own arrays are being filled by the other threads).
+    std::vector<std::uint32_t>& count = scratch.fill;
+    count.assign(end - begin, 0u);
+    for (std::size_t u = 0; u < threads; ++u) {
+      const std::uint32_t* found = u == 0 ? second.data() : build_scratch[u].second.data();
+      const std::size_t found_count = pair_begin[u + 1] - pair_begin[u];
+      for (std::size_t q = 0; q < found_count; ++q)
+        if (const std::uint32_t j = found[q]; j >= begin && j < end) ++count[j - begin];
+    }
+    scratch.incidence = 0;
+    for (const std::uint32_t c : count) scratch.incidence += c;
+  });
+
+  // 5. Incidence lists (the pairs where a particle is second), ordered by the partner's global
+  // id, slab by slab; and the frozen particles in no pair.
+  std::vector<std::size_t> incidence_begin(threads + 1, 0);
+  for (std::size_t t = 0; t < threads; ++t)
+    incidence_begin[t + 1] = incidence_begin[t] + build_scratch[t].incidence;
+  incidence_offset[0] = 0;
+  ThreadTeam::instance().run(team, [&](const TeamMember& member) {
+    const auto t = static_cast<std::size_t>(member.thread());
+    BuildScratch& scratch = build_scratch[t];
+    const std::size_t begin = slab[t], end = slab[t + 1];
+    // The counts become offsets, and fill positions.
+    auto offset = static_cast<std::uint32_t>(incidence_begin[t]);
+    std::vector<std::uint32_t>& fill = scratch.fill;
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t count = fill[k - begin];
+      fill[k - begin] = offset;
+      incidence_offset[k] = offset;
+      offset += count;
+    }
+    if (t + 1 == threads) incidence_offset[n] = offset;
+    for (std::size_t p = 0; p < pairs; ++p)
+      if (const std::uint32_t j = second[p]; j >= begin && j < end)
+        incidence[fill[j - begin]++] = static_cast<std::uint32_t>(p);
+    for (std::size_t k = begin; k < end; ++k)
+      std::sort(
+          incidence.begin() + static_cast<std::ptrdiff_t>(incidence_offset[k]),
+          incidence.begin() + static_cast<std::ptrdiff_t>(fill[k - begin]),
+          [&](std::uint32_t a, std::uint32_t b) { return particles.id[first[a]] < particles.id[first[b]]; });
+    // The frozen particles in no pair, as ranges.
+    auto idle = [&](std::size_t i) {
+      return particles.frozen[i] && row_offset[i] == row_offset[i + 1] &&
+             incidence_offset[i] == fill[i - begin];
+    };
+    scratch.idle.clear();
+    for (std::size_t k = begin; k < end;) {
+      if (!idle(k)) {
+        ++k;
+        continue;
+      }
+      const std::size_t from = k;
+      while (k < end && idle(k)) ++k;
+      scratch.idle.emplace_back(static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(k));
+    }
+  });
+  // The slabs' idle ranges, joined where one ends at the next one's start.
+  idle_ranges.clear();
+  for (std::size_t t = 0; t < threads; ++t)
+    for (const auto& range : build_scratch[t].idle) {
+      if (!idle_ranges.empty() && idle_ranges.back().second == range.first)
+        idle_ranges.back().second = range.second;
+      else
+        idle_ranges.push_back(range);
+    }
+  build_slab_ = slab;
+  build_seconds_ = slab_seconds;
   own_pairs_ = pairs;
-  x_at_build_ = particles.x;
-  ids_at_build_ = particles.id;
   skin_ = skin;
   ++builds_;
 }

@@ -256,6 +256,14 @@ class NeighborList {
       contact_inverse_mass[k] = particles.inv_mass[k] * static_cast<double>(1 - particles.frozen[k]);
   }
 
+  /// Slabs [slab[t], slab[t + 1]) of n particles for the pair search on `threads` threads that
+  /// share its time evenly, from the last build's slabs and the seconds each took (the cost per
+  /// particle taken as even within each of those); equal slabs when the last build had other
+  /// particle or thread counts, or no time was measured. Any slabs give the same list.
+  static std::vector<std::size_t> balanced_slabs(std::size_t n, std::size_t threads,
+                                                 const std::vector<std::size_t>& last_slab,
+                                                 const std::vector<double>& last_seconds);
+
  private:
   std::vector<Vec3> x_at_build_;
   std::vector<ParticleStore::Id> ids_at_build_;
@@ -265,6 +273,8 @@ class NeighborList {
   std::size_t own_pairs_ = 0;
   long long mirror_build_ = -1;
   std::vector<std::size_t> mirror_split_;
+  std::vector<std::size_t> build_slab_;  ///< the pair search's slabs at the last build
+  std::vector<double> build_seconds_;    ///< and the seconds each took
   long long plan_build_ = -1;
   std::vector<std::size_t> plan_split_;
   /// The thread whose rows (row_split) hold particle k.

@@ -149,6 +149,86 @@ TEST(NeighborList, BinnedSearchFindsTheBruteForcePairsOnAnyThreadCount) {
   }
 }
 
+// The parallel build gives the whole list one thread gives, to the bit: pairs, history carried
+// from the last build (through a reordering), rows, incidence lists, idle ranges and the
+// positions at the build, on two, three and four threads, with slabs balanced on any times.
+TEST(NeighborList, BuildGivesTheSameListOnAnyThreadCountAndSlabs) {
+  Domain domain = box(false);
+  domain.hi = {16.0, 12.0, 2.5};
+  domain.periodic = {false, false, true};
+  ParticleStore start = random_cloud(domain, 2600, 1, 17);
+  // A frozen base, whose lower particles touch no moving one (idle ranges).
+  for (std::size_t k = 0; k < start.size(); ++k)
+    if (start.x[k].y < 4.0) start.frozen[k] = 1;
+  // A second state: every particle nudged, the memory order reversed.
+  ParticleStore moved = start;
+  for (std::size_t k = 0; k < moved.size(); ++k) moved.x[k].x += 0.01 * static_cast<double>(k % 7) - 0.03;
+  std::vector<std::uint32_t> reverse(moved.size());
+  for (std::size_t k = 0; k < moved.size(); ++k)
+    reverse[k] = static_cast<std::uint32_t>(moved.size() - 1 - k);
+  moved.permute(reverse);
+  auto build_twice = [&](int threads) {
+    const testing::ThreadCount thread_count(threads);
+    NeighborList list;
+    list.build(start, domain, 0.1);
+    for (std::size_t q = 0; q < list.pair_count(); q += 3) {
+      list.touching[q] = 1;
+      list.shear[q] = Vec3{1e-7 * static_cast<double>(q), -2e-7, 3e-7 * static_cast<double>(list.first[q])};
+    }
+    // Several builds of the same state, so that the slabs follow the measured times.
+    for (int build = 0; build < 3; ++build) list.build(moved, domain, 0.1);
+    return list;
+  };
+  const NeighborList one = build_twice(1);
+  ASSERT_GT(one.pair_count(), 1000u);
+  ASSERT_GT(one.touching_count(), 100u);
+  ASSERT_FALSE(one.idle_ranges.empty());
+  for (int threads : {2, 3, 4}) {
+    const NeighborList many = build_twice(threads);
+    EXPECT_EQ(many.first, one.first) << threads << " threads";
+    EXPECT_EQ(many.second, one.second) << threads << " threads";
+    EXPECT_EQ(many.touching, one.touching) << threads << " threads";
+    ASSERT_EQ(many.shear.size(), one.shear.size());
+    for (std::size_t q = 0; q < one.shear.size(); ++q)
+      ASSERT_TRUE(many.shear[q].x == one.shear[q].x && many.shear[q].y == one.shear[q].y &&
+                  many.shear[q].z == one.shear[q].z)
+          << "pair " << q << ", " << threads << " threads";
+    EXPECT_EQ(many.row_offset, one.row_offset) << threads << " threads";
+    EXPECT_EQ(many.incidence_offset, one.incidence_offset) << threads << " threads";
+    EXPECT_EQ(many.incidence, one.incidence) << threads << " threads";
+    EXPECT_EQ(many.idle_ranges, one.idle_ranges) << threads << " threads";
+    EXPECT_EQ(many.moving_ranges, one.moving_ranges) << threads << " threads";
+    EXPECT_EQ(many.contact_slot, one.contact_slot) << threads << " threads";
+    EXPECT_TRUE(many.built_for(moved.size()));
+    const DriftFollowUp follow_up = many.drift_follow_up(domain, true);
+    for (std::size_t k = 0; k < moved.size(); ++k)
+      ASSERT_TRUE(follow_up.built[k].x == moved.x[k].x && follow_up.built[k].y == moved.x[k].y &&
+                  follow_up.built[k].z == moved.x[k].z)
+          << "particle " << k << ", " << threads << " threads";
+  }
+}
+
+// The build's slabs share the last build's time evenly, the cost per particle taken as even
+// within each of its slabs: 3 s for particles [0, 50) and 1 s for [50, 100) put the half-way
+// point at 2 s, two thirds into the first slab (particle 33); three slabs of 1, 1 and 4 s over
+// 30, 30 and 40 particles put the thirds of 6 s at 2 s (end of the second slab, 60) and 4 s
+// (half of the third, 80). Other counts, or no time, give equal slabs.
+TEST(NeighborList, BuildSlabsShareTheLastBuildsTimeEvenly) {
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 2, {0, 50, 100}, {3.0, 1.0}),
+            (std::vector<std::size_t>{0, 33, 100}));
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 3, {0, 30, 60, 100}, {1.0, 1.0, 4.0}),
+            (std::vector<std::size_t>{0, 60, 80, 100}));
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 2, {0, 50, 100}, {1.0, 1.0}),
+            (std::vector<std::size_t>{0, 50, 100}));
+  EXPECT_EQ(NeighborList::balanced_slabs(101, 2, {0, 50, 100}, {3.0, 1.0}),
+            (std::vector<std::size_t>{0, 50, 101}));
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 3, {0, 50, 100}, {3.0, 1.0}),
+            (std::vector<std::size_t>{0, 33, 66, 100}));
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 2, {0, 50, 100}, {0.0, 0.0}),
+            (std::vector<std::size_t>{0, 50, 100}));
+  EXPECT_EQ(NeighborList::balanced_slabs(100, 1, {}, {}), (std::vector<std::size_t>{0, 100}));
+}
+
 // The history of touching pairs follows their ids through a reordering in memory and a deletion,
 // with dense ids (found by an array) and with sparse ones (by the store's lookup); a restored
 // contact replaces the list's history of the same pair.
