@@ -150,10 +150,7 @@ PairResult NeighborList::result_of(std::size_t p) const {
   if (!pair_result.empty()) return pair_result.at(p);
   const std::uint32_t slot = contact_slot.at(p);
   if (slot == 0) return {};
-  std::size_t thread = 0;
-  if (row_split.size() > 2)
-    thread = static_cast<std::size_t>(
-        std::upper_bound(row_split.begin() + 1, row_split.end() - 1, first.at(p)) - (row_split.begin() + 1));
+  const std::size_t thread = row_split.size() > 2 ? row_owner(first.at(p)) : 0;
   return contact_scratch.at(thread).result.at(slot);
 }
 
