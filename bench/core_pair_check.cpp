@@ -9,6 +9,10 @@
 // the same combined throughput), and the time for a cache line written by one thread to reach
 // the other and back (a barrier costs a few of these; about 0.1 us between two cores of one
 // chip, several times that between sockets or when the host moves the virtual CPUs).
+// Last, how much of each virtual CPU the host takes away: both threads read the clock in a loop
+// for a second at once and note every gap above 2 us (a DEM step is about 80 us, and its two
+// threads meet every step, so a step waits for either thread's gaps: the share of time in which
+// either thread was away is what the two threads lose, against one thread's own share).
 // With the argument `trip` it prints only the round trip, in ns (a tenth of a second: the
 // benchmark measures it next to each pair of runs, since the host moves the virtual CPUs).
 //   c++ -O2 -fno-tree-vectorize -pthread bench/core_pair_check.cpp -o core_pair_check
@@ -106,6 +110,61 @@ double best_round_trip_ns() {
   return trip;
 }
 
+/// A span of time in which a thread did not run, in seconds from the start.
+struct Gap {
+  double begin, end;
+};
+
+/// The gaps above `threshold` seconds that each of two threads saw while both read the clock for
+/// `duration` seconds.
+std::vector<std::vector<Gap>> clock_gaps(double duration, double threshold) {
+  std::vector<std::vector<Gap>> gaps(2);
+  const auto start = std::chrono::steady_clock::now();
+  auto watch = [&](std::vector<Gap>& found) {
+    double previous = 0.0;
+    while (previous < duration) {
+      const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (now - previous > threshold) found.push_back({previous, now});
+      previous = now;
+    }
+  };
+  std::thread other(watch, std::ref(gaps[1]));
+  watch(gaps[0]);
+  other.join();
+  return gaps;
+}
+
+/// Total length of the union of two lists of gaps, each in time order.
+double union_length(const std::vector<Gap>& a, const std::vector<Gap>& b) {
+  std::vector<Gap> all(a);
+  all.insert(all.end(), b.begin(), b.end());
+  std::sort(all.begin(), all.end(), [](const Gap& x, const Gap& y) { return x.begin < y.begin; });
+  double total = 0.0, covered_to = 0.0;
+  for (const Gap& gap : all) {
+    const double from = std::max(gap.begin, covered_to);
+    if (gap.end > from) total += gap.end - from;
+    covered_to = std::max(covered_to, gap.end);
+  }
+  return total;
+}
+
+void report_gaps() {
+  constexpr double kDuration = 1.0, kThreshold = 2e-6;
+  const std::vector<std::vector<Gap>> gaps = clock_gaps(kDuration, kThreshold);
+  std::printf("  time the host takes from each virtual CPU (gaps above 2 us, both threads running):\n");
+  for (std::size_t t = 0; t < gaps.size(); ++t) {
+    std::vector<double> lengths;
+    for (const Gap& gap : gaps[t]) lengths.push_back(gap.end - gap.begin);
+    std::sort(lengths.begin(), lengths.end());
+    double lost = 0.0;
+    for (double length : lengths) lost += length;
+    std::printf("    thread %zu: %zu gaps a second, median %.1f us, %.2f %% of the time\n", t, lengths.size(),
+                lengths.empty() ? 0.0 : 1e6 * lengths[lengths.size() / 2], 100.0 * lost / kDuration);
+  }
+  std::printf("    either thread away (what threads that meet every step lose): %.2f %% of the time\n",
+              100.0 * union_length(gaps[0], gaps[1]) / kDuration);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -126,4 +185,5 @@ int main(int argc, char** argv) {
       "%.2f\n",
       one, two, 2.0 * one / two);
   std::printf("  cache line between the two threads and back: %.0f ns\n", best_round_trip_ns());
+  report_gaps();
 }

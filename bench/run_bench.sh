@@ -8,8 +8,8 @@
 # round; under water / dry also from the coupling timer inside each underwater run), the
 # two-thread speed-up (dry, under water, and on the 4x case), the cost per particle-step of a 4x larger case,
 # memory per particle, whether one and two threads give the same final state to the last bit,
-# and what two threads gain on this machine for plain floating-point work
-# (bench/core_pair_check.cpp).
+# and what two threads gain on this machine for plain floating-point work, and how much time the
+# host takes from each virtual CPU and from either (bench/core_pair_check.cpp).
 # The one-thread runs of the dry case run on each core in turn (taskset), and the time of a cache
 # line between the cores and back is measured next to them, so that each round's two-thread
 # speed-up can be read against where the host put the two virtual CPUs and how fast each was.
