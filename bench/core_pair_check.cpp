@@ -120,10 +120,13 @@ struct Gap {
 std::vector<std::vector<Gap>> clock_gaps(double duration, double threshold) {
   std::vector<std::vector<Gap>> gaps(2);
   const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   auto watch = [&](std::vector<Gap>& found) {
-    double previous = 0.0;
-    while (previous < duration) {
-      const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // From the thread's first reading (not from `start`: starting a thread takes some time too).
+    for (double previous = elapsed(); previous < duration;) {
+      const double now = elapsed();
       if (now - previous > threshold) found.push_back({previous, now});
       previous = now;
     }
@@ -134,7 +137,7 @@ std::vector<std::vector<Gap>> clock_gaps(double duration, double threshold) {
   return gaps;
 }
 
-/// Total length of the union of two lists of gaps, each in time order.
+/// Total length of the union of two lists of gaps (time the one or the other thread was away).
 double union_length(const std::vector<Gap>& a, const std::vector<Gap>& b) {
   std::vector<Gap> all(a);
   all.insert(all.end(), b.begin(), b.end());
@@ -158,7 +161,8 @@ void report_gaps() {
     std::sort(lengths.begin(), lengths.end());
     double lost = 0.0;
     for (double length : lengths) lost += length;
-    std::printf("    thread %zu: %zu gaps a second, median %.1f us, %.2f %% of the time\n", t, lengths.size(),
+    std::printf("    thread %zu: %.0f gaps a second, median %.1f us, %.2f %% of the time\n", t,
+                static_cast<double>(lengths.size()) / kDuration,
                 lengths.empty() ? 0.0 : 1e6 * lengths[lengths.size() / 2], 100.0 * lost / kDuration);
   }
   std::printf("    either thread away (what threads that meet every step lose): %.2f %% of the time\n",
